@@ -1,0 +1,229 @@
+//! Building a circuit: nodes by name, components connected to them, then
+//! elaboration into a [`Simulator`].
+
+use crate::component::{Component, OtherComponent, Setup};
+use crate::domain::{Domain, Nature};
+use crate::error::BuildError;
+use crate::integrate::StateStore;
+use crate::linsolve::{make_solver, FactorError};
+use crate::matrix::{PatternBuilder, Unknown};
+use crate::sim::{Options, Simulator, UnknownInfo, UnknownKind};
+use std::collections::HashMap;
+
+/// Names of the reference node (of every domain).
+pub const GROUND_NAMES: [&str; 2] = ["0", "gnd"];
+
+/// True for a reference-node name.
+pub fn is_ground(name: &str) -> bool {
+    GROUND_NAMES.iter().any(|g| g.eq_ignore_ascii_case(name))
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct NodeInfo {
+    pub name: String,
+    pub domain: Domain,
+    /// `component.terminal` that first fixed the domain.
+    pub first: String,
+}
+
+/// A circuit under construction.
+#[derive(Default)]
+pub struct Circuit {
+    nodes: Vec<NodeInfo>,
+    node_map: HashMap<String, usize>,
+    comps: Vec<Box<dyn Component>>,
+    comp_map: HashMap<String, usize>,
+    conns: Vec<Vec<Option<usize>>>,
+}
+
+impl Circuit {
+    /// An empty circuit.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Connect `component` to `nodes` (one per terminal, in order). Node
+    /// names are case-insensitive; `0` and `gnd` are the reference node.
+    pub fn add(&mut self, component: impl Component + 'static, nodes: &[&str]) -> Result<usize, BuildError> {
+        self.add_boxed(Box::new(component), nodes)
+    }
+
+    /// [`Circuit::add`] for a boxed component.
+    pub fn add_boxed(&mut self, component: Box<dyn Component>, nodes: &[&str]) -> Result<usize, BuildError> {
+        let name = component.name().to_string();
+        let key = name.to_ascii_lowercase();
+        if self.comp_map.contains_key(&key) {
+            return Err(BuildError::DuplicateComponent(name));
+        }
+        let terms = component.terminals();
+        if terms.len() != nodes.len() {
+            return Err(BuildError::TerminalCount {
+                component: name,
+                expected: terms.len(),
+                terminals: terms.iter().map(|t| t.name).collect::<Vec<_>>().join(", "),
+                given: nodes.len(),
+            });
+        }
+        let mut conn = Vec::with_capacity(nodes.len());
+        for (t, node) in terms.iter().zip(nodes) {
+            if is_ground(node) {
+                conn.push(None);
+                continue;
+            }
+            let nkey = node.to_ascii_lowercase();
+            let tname = format!("{}.{}", name, t.name);
+            let idx = match self.node_map.get(&nkey) {
+                Some(&i) => {
+                    let info = &self.nodes[i];
+                    if info.domain != t.domain {
+                        return Err(BuildError::DomainMismatch {
+                            node: info.name.clone(),
+                            first: info.first.clone(),
+                            first_domain: info.domain,
+                            second: tname,
+                            second_domain: t.domain,
+                        });
+                    }
+                    i
+                }
+                None => {
+                    let i = self.nodes.len();
+                    self.nodes.push(NodeInfo {
+                        name: node.to_string(),
+                        domain: t.domain,
+                        first: tname,
+                    });
+                    self.node_map.insert(nkey, i);
+                    i
+                }
+            };
+            conn.push(Some(idx));
+        }
+        let id = self.comps.len();
+        self.comp_map.insert(key, id);
+        self.comps.push(component);
+        self.conns.push(conn);
+        Ok(id)
+    }
+
+    /// Number of nodes (not counting the reference).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Nodes per domain.
+    pub fn nodes_per_domain(&self) -> Vec<(Domain, usize)> {
+        Domain::ALL
+            .iter()
+            .map(|&d| (d, self.nodes.iter().filter(|n| n.domain == d).count()))
+            .filter(|&(_, c)| c > 0)
+            .collect()
+    }
+
+    /// Elaborate: number the unknowns, reserve slots and states, build the
+    /// sparsity pattern and analyse it.
+    pub fn build(self, opts: Options) -> Result<Simulator, BuildError> {
+        let Circuit {
+            nodes,
+            comps,
+            comp_map,
+            conns,
+            ..
+        } = self;
+        let mut unknowns: Vec<UnknownInfo> = nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| UnknownInfo {
+                label: format!("node '{}'", n.name),
+                name: n.name.clone(),
+                nature: Nature::across(n.domain),
+                kind: UnknownKind::Node(i),
+            })
+            .collect();
+        let term_unknowns: Vec<Vec<Unknown>> = conns
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|n| n.map_or(Unknown::GROUND, |i| Unknown(i as u32)))
+                    .collect()
+            })
+            .collect();
+        let mut int_unknowns: Vec<Vec<Unknown>> = Vec::with_capacity(comps.len());
+        for (ci, c) in comps.iter().enumerate() {
+            let mut v = Vec::new();
+            for (k, d) in c.internals().iter().enumerate() {
+                v.push(Unknown(unknowns.len() as u32));
+                unknowns.push(UnknownInfo {
+                    label: format!("'{}.{}' of component '{}'", c.name().to_ascii_lowercase(), d.name, c.name()),
+                    name: format!("{}.{}", c.name().to_ascii_lowercase(), d.name),
+                    nature: d.nature,
+                    kind: UnknownKind::Internal(ci, k),
+                });
+            }
+            int_unknowns.push(v);
+        }
+        let n = unknowns.len();
+        let mut pattern = PatternBuilder::default();
+        let mut store = StateStore::new();
+        let mut comps = comps;
+        // Setup each component; it may look at the others (already set up or
+        // not), so it is taken out of the list while it runs.
+        for ci in 0..comps.len() {
+            let mut c = std::mem::replace(&mut comps[ci], Box::new(Placeholder));
+            {
+                let comps_ref = &comps;
+                let ints_ref = &int_unknowns;
+                let map_ref = &comp_map;
+                let lookup = move |name: &str| -> Option<OtherComponent<'_>> {
+                    let &i = map_ref.get(&name.to_ascii_lowercase())?;
+                    if i == ci {
+                        return None;
+                    }
+                    Some(OtherComponent {
+                        component: comps_ref[i].as_ref(),
+                        internals: &ints_ref[i],
+                    })
+                };
+                let mut s = Setup {
+                    index: ci,
+                    terminals: &term_unknowns[ci],
+                    internals: &int_unknowns[ci],
+                    pattern: &mut pattern,
+                    store: &mut store,
+                    lookup: &lookup,
+                };
+                c.setup(&mut s)?;
+            }
+            comps[ci] = c;
+        }
+        let pattern = pattern.build(n);
+        let mut solver = make_solver(opts.solver, n);
+        solver.analyze(&pattern).map_err(|e| match e {
+            FactorError::Singular { .. } | FactorError::Backend => {
+                BuildError::Solver("symbolic analysis failed".to_string())
+            }
+        })?;
+        Ok(Simulator::new(comps, unknowns, pattern, solver, store, opts))
+    }
+}
+
+/// Stands in for a component while it is being set up.
+struct Placeholder;
+
+impl Component for Placeholder {
+    fn name(&self) -> &str {
+        ""
+    }
+    fn type_name(&self) -> &'static str {
+        "placeholder"
+    }
+    fn terminals(&self) -> &[crate::component::TerminalDecl] {
+        &[]
+    }
+    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
+        Ok(())
+    }
+    fn load(&mut self, _l: &mut crate::component::Load<'_>) -> Result<(), crate::error::ComponentError> {
+        Ok(())
+    }
+}

@@ -1,0 +1,381 @@
+//! The component trait and the contexts of its lifecycle.
+//!
+//! 1. **Declare**: [`Component::terminals`] (name and domain of each) and
+//!    [`Component::internals`] (the `y` of RCF: an inductor current, a
+//!    machine flux …). The circuit turns them into unknowns.
+//! 2. **Reserve** ([`Component::setup`]): matrix [`Slot`]s for every entry
+//!    of `G` it will write, and integrated states ([`StateId`]). Once.
+//! 3. **Load** ([`Component::load`]), every Newton iteration: write `G` and
+//!    `b` for the present iterate: `[i; 0] = G·[v; y] − [b1; b2]`, i.e. add
+//!    `G` to the slots and `b` to the right-hand side of the rows of its
+//!    terminals (`b1`) and internals (`b2`).
+//! 4. **Accept** ([`Component::accept`]): the step converged and passed
+//!    every test; commit discrete history (a switch state, a region).
+//!
+//! Optional hooks have defaults: a truncation-error estimate beyond the
+//! automatic one of its states, breakpoints, discrete events, its own
+//! convergence test, a step limit, named quantities and an energy report.
+//!
+//! Sign convention: a through variable is positive **into** the terminal.
+//! A component's terminal rows therefore carry the through variable it
+//! draws from the node; KCL makes the sum over a node zero.
+
+use crate::domain::{Domain, Nature};
+use crate::error::{BuildError, ComponentError};
+use crate::integrate::{Coeffs, StateId, StateStore};
+use crate::matrix::{PatternBuilder, Slot, Unknown};
+
+/// A terminal declaration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TerminalDecl {
+    /// Terminal name (`p`, `n`, `shaft` …).
+    pub name: &'static str,
+    /// Its domain.
+    pub domain: Domain,
+}
+
+impl TerminalDecl {
+    /// A terminal of `domain`.
+    pub const fn new(name: &'static str, domain: Domain) -> Self {
+        TerminalDecl { name, domain }
+    }
+}
+
+/// An internal unknown declaration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InternalDecl {
+    /// Name (`i` for a branch current).
+    pub name: &'static str,
+    /// Its nature (sets the Newton tolerance).
+    pub nature: Nature,
+}
+
+/// A named output quantity of a component (`soc`, `i`, `temperature`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuantityDecl {
+    /// Name, lower case.
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// One line of documentation.
+    pub doc: &'static str,
+}
+
+/// What analysis a load is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// DC operating point: every derivative is zero.
+    Dc,
+    /// Setting the initial state for a transient started with UIC: states
+    /// take the components' own initial conditions.
+    InitUic,
+    /// A transient time step.
+    Tran,
+}
+
+/// The behaviour of a component: its lifecycle and hooks. See the module
+/// documentation for the lifecycle and the sign convention.
+pub trait Component: Send {
+    /// Instance name (`R1`).
+    fn name(&self) -> &str;
+    /// Type name as listed by `rcfsim components` (`resistor`).
+    fn type_name(&self) -> &'static str;
+    /// Terminals, in connection order.
+    fn terminals(&self) -> &[TerminalDecl];
+    /// Internal unknowns.
+    fn internals(&self) -> &[InternalDecl] {
+        &[]
+    }
+    /// Reserve matrix slots and states. Called once per topology.
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError>;
+    /// Load `G` and `b` for the present iterate.
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError>;
+    /// Commit a converged, accepted step.
+    fn accept(&mut self, _a: &mut Accept<'_>) {}
+
+    /// True when `G` depends only on parameters, the step's integration
+    /// coefficients and the committed discrete state (not on the iterate
+    /// or on time). A circuit of linear components solves each step once.
+    fn is_linear(&self) -> bool {
+        true
+    }
+    /// Own convergence test after a Newton iteration (beyond the unknowns'
+    /// tolerances).
+    fn converged(&self, _v: &View<'_>) -> bool {
+        true
+    }
+    /// Truncation-error estimate beyond the automatic one of the states:
+    /// the ratio error/tolerance (above 1 rejects the step).
+    fn truncation_error(&self, _v: &View<'_>) -> Option<f64> {
+        None
+    }
+    /// True when [`Component::next_breakpoint`] can return something.
+    fn has_breakpoints(&self) -> bool {
+        false
+    }
+    /// The first breakpoint strictly after `t` (source corners, switching
+    /// instants known in advance).
+    fn next_breakpoint(&self, _t: f64) -> Option<f64> {
+        None
+    }
+    /// True when [`Component::event_time`] can return something.
+    fn has_events(&self) -> bool {
+        false
+    }
+    /// For the step just computed (from `v.time_prev()` to `v.time()`):
+    /// the time at which a discrete event (a switch or diode changing
+    /// region) happens within it, if any. The driver re-steps onto it.
+    fn event_time(&self, _v: &View<'_>) -> Option<f64> {
+        None
+    }
+    /// At the operating point (or the initial state of a UIC transient):
+    /// make the discrete state (switch, region) consistent with the
+    /// solution; return true if it changed, and the operating point is
+    /// solved again.
+    fn settle(&mut self, _v: &View<'_>) -> bool {
+        false
+    }
+    /// The largest step this component allows next.
+    fn max_step(&self, _v: &View<'_>) -> Option<f64> {
+        None
+    }
+    /// Named output quantities.
+    fn quantities(&self) -> &[QuantityDecl] {
+        &[]
+    }
+    /// Value of quantity `k` (index into [`Component::quantities`]).
+    fn quantity(&self, _k: usize, _v: &View<'_>) -> f64 {
+        f64::NAN
+    }
+    /// Energy stored now (J).
+    fn stored_energy(&self, _v: &View<'_>) -> f64 {
+        0.0
+    }
+    /// Power dissipated now (W, ≥ 0 for a passive element).
+    fn dissipated_power(&self, _v: &View<'_>) -> f64 {
+        0.0
+    }
+    /// Power delivered into the system now by a source (W).
+    fn supplied_power(&self, _v: &View<'_>) -> f64 {
+        0.0
+    }
+    /// A numeric parameter by name (lower case), for other components and
+    /// for inspection.
+    fn param(&self, _name: &str) -> Option<f64> {
+        None
+    }
+}
+
+/// Where a component's internal unknowns are, for components that refer to
+/// another (a coupling `K` to its inductors).
+pub struct OtherComponent<'a> {
+    /// The component.
+    pub component: &'a dyn Component,
+    /// Its internal unknowns.
+    pub internals: &'a [Unknown],
+}
+
+/// Setup context: the component's unknowns, slot and state reservation.
+pub struct Setup<'a> {
+    pub(crate) index: usize,
+    pub(crate) terminals: &'a [Unknown],
+    pub(crate) internals: &'a [Unknown],
+    pub(crate) pattern: &'a mut PatternBuilder,
+    pub(crate) store: &'a mut StateStore,
+    pub(crate) lookup: &'a dyn Fn(&str) -> Option<OtherComponent<'a>>,
+}
+
+impl<'a> Setup<'a> {
+    /// The unknown of terminal `k` (the reference node is [`Unknown::GROUND`]).
+    pub fn terminal(&self, k: usize) -> Unknown {
+        self.terminals[k]
+    }
+    /// The unknown of internal `k`.
+    pub fn internal(&self, k: usize) -> Unknown {
+        self.internals[k]
+    }
+    /// Reserve the matrix entry `(row, col)`.
+    pub fn slot(&mut self, row: Unknown, col: Unknown) -> Slot {
+        self.pattern.reserve(row, col)
+    }
+    /// Declare an integrated state with its absolute tolerance (in the
+    /// state's unit) for the truncation-error control.
+    pub fn state(&mut self, name: &'static str, abstol: f64) -> StateId {
+        self.store.declare(self.index, name, abstol)
+    }
+    /// Another component by name (case-insensitive).
+    pub fn component(&self, name: &str) -> Option<OtherComponent<'a>> {
+        (self.lookup)(name)
+    }
+}
+
+/// Read-only view of the solution, states and time.
+pub struct View<'a> {
+    pub(crate) n: usize,
+    pub(crate) x: &'a [f64],
+    pub(crate) x_prev: &'a [f64],
+    pub(crate) store: &'a StateStore,
+    pub(crate) time: f64,
+    pub(crate) time_prev: f64,
+    pub(crate) mode: Mode,
+}
+
+impl<'a> View<'a> {
+    /// Present value of an unknown (0 for the reference node).
+    #[inline]
+    pub fn x(&self, u: Unknown) -> f64 {
+        self.x[u.pos(self.n)]
+    }
+    /// Value at the last accepted point.
+    #[inline]
+    pub fn x_prev(&self, u: Unknown) -> f64 {
+        self.x_prev[u.pos(self.n)]
+    }
+    /// `x(a) − x(b)`.
+    #[inline]
+    pub fn across(&self, a: Unknown, b: Unknown) -> f64 {
+        self.x(a) - self.x(b)
+    }
+    /// State value, `level` steps back (0 = present).
+    #[inline]
+    pub fn q(&self, s: StateId, level: usize) -> f64 {
+        self.store.q(s, level)
+    }
+    /// State derivative (0 = present, 1 = last accepted).
+    #[inline]
+    pub fn qdot(&self, s: StateId, level: usize) -> f64 {
+        self.store.qdot(s, level)
+    }
+    /// Present time.
+    #[inline]
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Time of the last accepted point.
+    #[inline]
+    pub fn time_prev(&self) -> f64 {
+        self.time_prev
+    }
+    /// The analysis mode.
+    #[inline]
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+}
+
+/// Load context: the present iterate, and the matrix and right-hand side to
+/// add to.
+pub struct Load<'a> {
+    pub(crate) n: usize,
+    pub(crate) x: &'a [f64],
+    pub(crate) x_prev: &'a [f64],
+    pub(crate) values: &'a mut [f64],
+    pub(crate) slot_pos: &'a [usize],
+    pub(crate) rhs: &'a mut [f64],
+    pub(crate) store: &'a mut StateStore,
+    pub(crate) coeffs: Coeffs,
+    pub(crate) time: f64,
+    pub(crate) time_prev: f64,
+    pub(crate) mode: Mode,
+    pub(crate) source_factor: f64,
+    pub(crate) iteration: usize,
+    pub(crate) want_matrix: bool,
+    pub(crate) noncon: bool,
+}
+
+impl<'a> Load<'a> {
+    /// Present iterate of an unknown (0 for the reference node).
+    #[inline]
+    pub fn x(&self, u: Unknown) -> f64 {
+        self.x[u.pos(self.n)]
+    }
+    /// Value at the last accepted point.
+    #[inline]
+    pub fn x_prev(&self, u: Unknown) -> f64 {
+        self.x_prev[u.pos(self.n)]
+    }
+    /// Add `g` to the matrix entry of `slot`.
+    #[inline]
+    pub fn add_g(&mut self, slot: Slot, g: f64) {
+        if self.want_matrix {
+            self.values[self.slot_pos[slot.0 as usize]] += g;
+        }
+    }
+    /// Add `b` to the right-hand side of the row of `u`.
+    #[inline]
+    pub fn add_b(&mut self, u: Unknown, b: f64) {
+        self.rhs[u.pos(self.n)] += b;
+    }
+    /// Integrate state `s` whose present value is `q`: returns `(q̇, a₀)`,
+    /// its derivative by the step's formula and `∂q̇/∂q`.
+    #[inline]
+    pub fn integrate(&mut self, s: StateId, q: f64) -> (f64, f64) {
+        self.store.integrate(&self.coeffs, s, q)
+    }
+    /// State value, `level` steps back.
+    #[inline]
+    pub fn q(&self, s: StateId, level: usize) -> f64 {
+        self.store.q(s, level)
+    }
+    /// The step's integration coefficients.
+    #[inline]
+    pub fn coeffs(&self) -> &Coeffs {
+        &self.coeffs
+    }
+    /// Time at the end of the step (the time of the present iterate).
+    #[inline]
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Time of the last accepted point.
+    #[inline]
+    pub fn time_prev(&self) -> f64 {
+        self.time_prev
+    }
+    /// The analysis mode.
+    #[inline]
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    /// Scale for independent sources (source stepping in DC; else 1).
+    #[inline]
+    pub fn source_factor(&self) -> f64 {
+        self.source_factor
+    }
+    /// Newton iteration number within this solve (0 = first).
+    #[inline]
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+    /// True when `G` must be written this iteration (false when the solver
+    /// reuses a factorisation and only `b` is needed). [`Load::add_g`]
+    /// ignores writes when false; a component may skip work.
+    #[inline]
+    pub fn matrix_wanted(&self) -> bool {
+        self.want_matrix
+    }
+    /// Tell the solver this iterate must not count as converged (for
+    /// example because a junction voltage was limited).
+    #[inline]
+    pub fn not_converged(&mut self) {
+        self.noncon = true;
+    }
+}
+
+/// Accept context.
+pub struct Accept<'a> {
+    pub(crate) view: View<'a>,
+    pub(crate) discontinuity: bool,
+}
+
+impl<'a> Accept<'a> {
+    /// The accepted solution.
+    pub fn view(&self) -> &View<'a> {
+        &self.view
+    }
+    /// Report a discrete change (a switch toggled, a region changed): the
+    /// matrix changes and the integration order restarts.
+    pub fn discontinuity(&mut self) {
+        self.discontinuity = true;
+    }
+}

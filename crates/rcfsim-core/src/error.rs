@@ -1,0 +1,149 @@
+//! Errors, in layers: building a circuit ([`BuildError`]), running it
+//! ([`SimError`]). Every variant names the user's objects (node and
+//! component names, simulation time), never matrix indices.
+
+use crate::domain::Domain;
+use thiserror::Error;
+
+/// A circuit could not be elaborated: bad topology or parameters. Maps to
+/// exit code 2 (bad input).
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum BuildError {
+    /// Two terminals of different domains meet at one node.
+    #[error(
+        "domain mismatch at node '{node}': terminal '{first}' is {first_domain}, terminal '{second}' is {second_domain}"
+    )]
+    DomainMismatch {
+        /// The node.
+        node: String,
+        /// First terminal, `component.terminal`.
+        first: String,
+        /// Its domain.
+        first_domain: Domain,
+        /// Second terminal.
+        second: String,
+        /// Its domain.
+        second_domain: Domain,
+    },
+    /// A component was connected to the wrong number of nodes.
+    #[error("component '{component}' has {expected} terminals ({terminals}), but {given} nodes were given")]
+    TerminalCount {
+        /// Component name.
+        component: String,
+        /// Its terminal count.
+        expected: usize,
+        /// The terminal names.
+        terminals: String,
+        /// Nodes given.
+        given: usize,
+    },
+    /// Two components share a name.
+    #[error("duplicate component name '{0}'")]
+    DuplicateComponent(String),
+    /// A component refers to another that does not exist or lacks what is needed.
+    #[error("component '{component}': {message}")]
+    Reference {
+        /// The referring component.
+        component: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A parameter value is not acceptable.
+    #[error("component '{component}': parameter '{param}' = {value}: {expected}")]
+    BadParameter {
+        /// Component name.
+        component: String,
+        /// Parameter name.
+        param: String,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: String,
+    },
+    /// The symbolic factorisation found the matrix structurally singular.
+    #[error("the circuit is structurally singular at {unknown}: {hint}")]
+    StructurallySingular {
+        /// The unknown (node or branch) whose equation could not be pivoted.
+        unknown: String,
+        /// A hint on the usual causes.
+        hint: String,
+    },
+    /// The sparse factorisation ran out of memory or failed otherwise.
+    #[error("linear solver setup failed: {0}")]
+    Solver(String),
+}
+
+/// A simulation failed numerically. Maps to exit code 1.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    /// The system matrix is singular.
+    #[error("singular matrix at t = {time:e} s, at {unknown}")]
+    Singular {
+        /// Simulation time.
+        time: f64,
+        /// Node or branch unknown involved.
+        unknown: String,
+    },
+    /// A solution value is not finite.
+    #[error("non-finite value at t = {time:e} s in {unknown}")]
+    NonFinite {
+        /// Simulation time.
+        time: f64,
+        /// Unknown involved.
+        unknown: String,
+    },
+    /// Newton–Raphson did not converge.
+    #[error(
+        "Newton did not converge at t = {time:e} s after {iterations} iterations; worst unknown {unknown}{}",
+        component.as_ref().map(|c| format!(" (component '{c}')")).unwrap_or_default()
+    )]
+    NewtonFailed {
+        /// Simulation time.
+        time: f64,
+        /// Iterations spent.
+        iterations: usize,
+        /// Unknown with the largest scaled update.
+        unknown: String,
+        /// Component whose own convergence test failed, if any.
+        component: Option<String>,
+    },
+    /// The DC operating point could not be found.
+    #[error("no DC operating point: {reason}")]
+    OperatingPoint {
+        /// Why (the last failure after gmin and source stepping).
+        reason: String,
+    },
+    /// The step fell below its minimum.
+    #[error("time step too small at t = {time:e} s: h = {step:e} s < hmin = {hmin:e} s ({cause})")]
+    StepTooSmall {
+        /// Simulation time.
+        time: f64,
+        /// The step tried.
+        step: f64,
+        /// The minimum.
+        hmin: f64,
+        /// What forced the step down (component or unknown names).
+        cause: String,
+    },
+    /// A component reported a failure while loading.
+    #[error("component '{component}' at t = {time:e} s: {message}")]
+    Component {
+        /// Simulation time.
+        time: f64,
+        /// Component name.
+        component: String,
+        /// Message.
+        message: String,
+    },
+    /// The output sink failed (disk full …).
+    #[error("writing results: {0}")]
+    Output(String),
+    /// Bad analysis settings.
+    #[error("bad analysis settings: {0}")]
+    Settings(String),
+}
+
+/// Error a component returns from its `load`.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{0}")]
+pub struct ComponentError(pub String);

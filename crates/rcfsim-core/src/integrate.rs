@@ -1,0 +1,339 @@
+//! One integration routine for every component.
+//!
+//! A component that stores energy supplies a *state* `q` (a charge, a flux
+//! linkage, a momentum, a heat content) at the present iterate. The
+//! integrator turns it into its time derivative with a linear multistep
+//! formula whose coefficients are data:
+//!
+//! ```text
+//! q̇ₙ₊₁ ≈ a₀·qₙ₊₁ + a₁·qₙ + a₂·qₙ₋₁ + b₁·q̇ₙ
+//! ```
+//!
+//! | method            | a₀                 | a₁          | a₂               | b₁ |
+//! |-------------------|--------------------|-------------|------------------|----|
+//! | DC (steady state) | 0                  | 0           | 0                | 0  |
+//! | backward Euler    | 1/h                | −1/h        | 0                | 0  |
+//! | trapezoidal       | 2/h                | −2/h        | 0                | −1 |
+//! | Gear-2 (BDF2)     | (1+2ρ)/((1+ρ)h)    | −(1+ρ)/h    | ρ²/((1+ρ)h)      | 0  |
+//!
+//! with `h = tₙ₊₁ − tₙ`, `ρ = h/hₙ₋₁` (variable-step BDF2). The Jacobian
+//! contribution of the state is `a₀·∂q/∂x`; a device never branches on the
+//! method. The [`StateStore`] keeps the history of every state of the whole
+//! system in flat arrays; accepting a step rotates them (no copy, no
+//! allocation), a rejected step is simply overwritten.
+//!
+//! The local truncation error of the state is estimated from divided
+//! differences of its history: `LTE = K·h^{p+1}·DD_{p+1}` with
+//! `K = 1` (BE), `1/2` (trapezoidal), `4/3` (Gear-2) — the error constants
+//! `1/2, 1/12, 2/9` times `(p+1)!`.
+
+use std::fmt;
+
+/// An integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Backward Euler (first order, L-stable, damps).
+    BackwardEuler,
+    /// Trapezoidal rule (second order, A-stable, no numerical damping).
+    #[default]
+    Trapezoidal,
+    /// Gear-2 / BDF2 (second order, L-stable).
+    Gear2,
+}
+
+impl Method {
+    /// The method's nominal order.
+    pub fn order(self) -> usize {
+        match self {
+            Method::BackwardEuler => 1,
+            Method::Trapezoidal | Method::Gear2 => 2,
+        }
+    }
+    /// Short name (`be`, `trap`, `gear2`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::BackwardEuler => "be",
+            Method::Trapezoidal => "trap",
+            Method::Gear2 => "gear2",
+        }
+    }
+    /// All methods.
+    pub const ALL: [Method; 3] = [Method::BackwardEuler, Method::Trapezoidal, Method::Gear2];
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The coefficients of one step: `q̇ₙ₊₁ = a[0]·qₙ₊₁ + a[1]·qₙ + a[2]·qₙ₋₁ + b1·q̇ₙ`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Coeffs {
+    /// Coefficients of `qₙ₊₁, qₙ, qₙ₋₁`.
+    pub a: [f64; 3],
+    /// Coefficient of `q̇ₙ`.
+    pub b1: f64,
+    /// The order of the formula in use (0 for DC).
+    pub order: usize,
+    /// Error constant `K` of the LTE estimate (see the module docs).
+    pub lte_k: f64,
+}
+
+impl Coeffs {
+    /// Steady state: every derivative is zero.
+    pub const DC: Coeffs = Coeffs {
+        a: [0.0; 3],
+        b1: 0.0,
+        order: 0,
+        lte_k: 0.0,
+    };
+
+    /// Coefficients for a step `h` (previous step `h_prev`) with the given
+    /// formula order (1 = backward Euler whatever the method).
+    pub fn new(method: Method, order: usize, h: f64, h_prev: f64) -> Coeffs {
+        if order <= 1 || method == Method::BackwardEuler {
+            return Coeffs {
+                a: [1.0 / h, -1.0 / h, 0.0],
+                b1: 0.0,
+                order: 1,
+                lte_k: 1.0,
+            };
+        }
+        match method {
+            Method::Trapezoidal => Coeffs {
+                a: [2.0 / h, -2.0 / h, 0.0],
+                b1: -1.0,
+                order: 2,
+                lte_k: 0.5,
+            },
+            Method::Gear2 => {
+                let rho = h / h_prev;
+                Coeffs {
+                    a: [
+                        (1.0 + 2.0 * rho) / ((1.0 + rho) * h),
+                        -(1.0 + rho) / h,
+                        rho * rho / ((1.0 + rho) * h),
+                    ],
+                    b1: 0.0,
+                    order: 2,
+                    lte_k: 4.0 / 3.0,
+                }
+            }
+            Method::BackwardEuler => unreachable!("handled above"),
+        }
+    }
+}
+
+/// Handle of one integrated state in the [`StateStore`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateId(pub(crate) u32);
+
+/// Declaration of a state: its owner (component index), its name and its
+/// absolute tolerance (in the state's own unit: C, Wb, kg·m/s, J …).
+#[derive(Debug, Clone)]
+#[allow(dead_code)] // owner and name are kept for diagnostics
+pub(crate) struct StateDecl {
+    pub owner: usize,
+    pub name: &'static str,
+    pub abstol: f64,
+}
+
+/// Number of past points kept for every state.
+const DEPTH: usize = 4;
+
+/// Flat storage of all states of the system and their history.
+///
+/// `q[slot(0)]` is the value at the step being computed, `q[slot(1)]` at the
+/// last accepted point, and so on. `qdot` likewise (present and last).
+#[derive(Debug, Clone)]
+pub struct StateStore {
+    pub(crate) decls: Vec<StateDecl>,
+    q: [Vec<f64>; DEPTH],
+    qdot: [Vec<f64>; 2],
+    /// Ring offset: physical index of logical level 0.
+    head: usize,
+    dhead: usize,
+}
+
+impl StateStore {
+    pub(crate) fn new() -> Self {
+        StateStore {
+            decls: Vec::new(),
+            q: Default::default(),
+            qdot: Default::default(),
+            head: 0,
+            dhead: 0,
+        }
+    }
+
+    pub(crate) fn declare(&mut self, owner: usize, name: &'static str, abstol: f64) -> StateId {
+        let id = StateId(self.decls.len() as u32);
+        self.decls.push(StateDecl {
+            owner,
+            name,
+            abstol,
+        });
+        for v in &mut self.q {
+            v.push(0.0);
+        }
+        for v in &mut self.qdot {
+            v.push(0.0);
+        }
+        id
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.decls.len()
+    }
+
+    /// True when there are no states.
+    pub fn is_empty(&self) -> bool {
+        self.decls.is_empty()
+    }
+
+    #[inline]
+    fn lvl(&self, level: usize) -> usize {
+        (self.head + level) % DEPTH
+    }
+    #[inline]
+    fn dlvl(&self, level: usize) -> usize {
+        (self.dhead + level) % 2
+    }
+
+    /// The state at `level` steps back (0 = the step being computed).
+    #[inline]
+    pub fn q(&self, id: StateId, level: usize) -> f64 {
+        self.q[self.lvl(level)][id.0 as usize]
+    }
+
+    /// The derivative at `level` (0 = present, 1 = last accepted).
+    #[inline]
+    pub fn qdot(&self, id: StateId, level: usize) -> f64 {
+        self.qdot[self.dlvl(level)][id.0 as usize]
+    }
+
+    /// The one integration routine: stores `q` as the present value and
+    /// returns `(q̇, a₀)`, the derivative by the step's formula and its
+    /// sensitivity to `q`.
+    #[inline]
+    pub fn integrate(&mut self, c: &Coeffs, id: StateId, q: f64) -> (f64, f64) {
+        let i = id.0 as usize;
+        let (l0, l1, l2) = (self.lvl(0), self.lvl(1), self.lvl(2));
+        let d1 = self.dlvl(1);
+        self.q[l0][i] = q;
+        let qdot = c.a[0] * q + c.a[1] * self.q[l1][i] + c.a[2] * self.q[l2][i] + c.b1 * self.qdot[d1][i];
+        let d0 = self.dlvl(0);
+        self.qdot[d0][i] = qdot;
+        (qdot, c.a[0])
+    }
+
+    /// Accept the present values: they become level 1.
+    pub(crate) fn rotate(&mut self) {
+        self.head = (self.head + DEPTH - 1) % DEPTH;
+        self.dhead = (self.dhead + 1) % 2;
+        // The new level 0 starts as a copy of level 1, a sensible first guess.
+        let (l0, l1) = (self.lvl(0), self.lvl(1));
+        let (d0, d1) = (self.dlvl(0), self.dlvl(1));
+        let n = self.decls.len();
+        for i in 0..n {
+            self.q[l0][i] = self.q[l1][i];
+            self.qdot[d0][i] = self.qdot[d1][i];
+        }
+    }
+
+    /// Estimate the local truncation error of every state for the step just
+    /// computed and return `(ratio, state)`: the largest `LTE / tolerance`
+    /// and the state that gave it. `times` holds `tₙ₊₁, tₙ, tₙ₋₁, tₙ₋₂`,
+    /// `valid` how many of them carry a usable history.
+    pub(crate) fn lte_ratio(
+        &self,
+        c: &Coeffs,
+        times: &[f64; DEPTH],
+        valid: usize,
+        reltol: f64,
+    ) -> Option<(f64, usize)> {
+        let p = c.order;
+        if p == 0 || valid < p + 2 || self.decls.is_empty() {
+            return None;
+        }
+        let h = times[0] - times[1];
+        let hp1 = h.powi(p as i32 + 1);
+        let mut worst = (0.0f64, 0usize);
+        for (i, d) in self.decls.iter().enumerate() {
+            let qs: [f64; DEPTH] = std::array::from_fn(|l| self.q[self.lvl(l)][i]);
+            let dd = divided_difference(&qs[..p + 2], &times[..p + 2]);
+            let err = (c.lte_k * hp1 * dd).abs();
+            let scale = qs[0].abs().max(qs[1].abs());
+            // Tolerance on q, and on the flow q̇ integrated over the step.
+            let qd = self.qdot(StateId(i as u32), 0).abs().max(self.qdot(StateId(i as u32), 1).abs());
+            let tol = reltol * scale.max(h * qd) + d.abstol;
+            let r = err / tol;
+            if r > worst.0 {
+                worst = (r, i);
+            }
+        }
+        Some(worst)
+    }
+}
+
+/// Highest-order divided difference of `q` over the points `t`.
+fn divided_difference(q: &[f64], t: &[f64]) -> f64 {
+    let n = q.len();
+    let mut d = [0.0f64; DEPTH];
+    d[..n].copy_from_slice(q);
+    for k in 1..n {
+        for i in 0..n - k {
+            d[i] = (d[i] - d[i + 1]) / (t[i] - t[i + k]);
+        }
+    }
+    d[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exact_derivative(method: Method, order: usize) {
+        // A formula of order p differentiates polynomials of degree p exactly
+        // (trapezoidal needs the exact previous derivative for that).
+        let (h, hp) = (0.1, 0.07);
+        let (t1, t0, tm) = (1.0 + h, 1.0, 1.0 - hp);
+        let f = |t: f64| 3.0 + 2.0 * t + if order == 2 { 0.5 * t * t } else { 0.0 };
+        let fd = |t: f64| 2.0 + if order == 2 { t } else { 0.0 };
+        let c = Coeffs::new(method, order, h, hp);
+        let got = c.a[0] * f(t1) + c.a[1] * f(t0) + c.a[2] * f(tm) + c.b1 * fd(t0);
+        assert!((got - fd(t1)).abs() < 1e-9, "{method} order {order}: {got} vs {}", fd(t1));
+    }
+
+    #[test]
+    fn formulas_are_exact_on_polynomials_of_their_order() {
+        exact_derivative(Method::BackwardEuler, 1);
+        exact_derivative(Method::Trapezoidal, 2);
+        exact_derivative(Method::Gear2, 2);
+        exact_derivative(Method::Gear2, 1);
+    }
+
+    #[test]
+    fn divided_difference_of_cubic_is_its_leading_coefficient() {
+        let t = [0.3, 0.2, 0.05, -0.1];
+        let q: Vec<f64> = t.iter().map(|&x| 2.0 * x * x * x - x + 1.0).collect();
+        assert!((divided_difference(&q, &t) - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rotation_keeps_history() {
+        let mut s = StateStore::new();
+        let id = s.declare(0, "q", 1e-12);
+        let c = Coeffs::new(Method::BackwardEuler, 1, 1.0, 1.0);
+        for k in 1..=3 {
+            s.integrate(&c, id, k as f64);
+            s.rotate();
+        }
+        assert_eq!(s.q(id, 1), 3.0);
+        assert_eq!(s.q(id, 2), 2.0);
+        assert_eq!(s.q(id, 3), 1.0);
+        assert_eq!(s.qdot(id, 1), 1.0);
+    }
+}

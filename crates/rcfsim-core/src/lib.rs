@@ -1,0 +1,81 @@
+//! # rcfsim-core: the resistive-companion-form solver
+//!
+//! A guided tour, in the order a simulation runs:
+//!
+//! - [`domain`]: the physical domains. Every terminal carries an *across*
+//!   variable (voltage, angular speed, linear speed, temperature, signal)
+//!   and a *through* variable (current, torque, force, heat flow), positive
+//!   into the terminal. Node `0` is the reference of every domain.
+//! - [`component`]: the [`Component`] trait. A component is a black box
+//!   whose terminal through variables obey `[i; 0] = G·[v; y] − [b1; b2]`
+//!   (seed thesis eq. 3-1), with internal unknowns `y`. Its lifecycle:
+//!   declare → reserve slots → load `G`, `b` per Newton iteration → accept.
+//! - [`integrate`]: the one integration routine. Components hand over a
+//!   charge, flux or momentum; backward Euler, trapezoidal and Gear-2 are
+//!   coefficient tables.
+//! - [`stamp`]: shared stamps (a conductance serves resistor, damper and
+//!   thermal conductor alike).
+//! - [`circuit`]: connect components to named nodes, then
+//!   [`Circuit::build`] numbers the unknowns, reserves the matrix slots and
+//!   analyses the sparsity pattern once.
+//! - [`sim`]: the [`Simulator`]: DC operating point (gmin and source
+//!   stepping), Newton–Raphson with per-domain tolerances, the transient
+//!   driver (fixed or adaptive steps, breakpoints, events).
+//! - [`linsolve`]: faer's sparse LU (symbolic once, numeric only when `G`
+//!   changed) or a dense LU for small systems.
+//! - [`record`]: probes streamed to a [`Sink`] at the output times.
+//! - [`param`]: declarative parameter tables shared by the netlist parser,
+//!   `rcfsim components` and the docs.
+//!
+//! ```
+//! use rcfsim_core::prelude::*;
+//! # use rcfsim_core::component::*;
+//! # use rcfsim_core::stamp::Conductance;
+//! // A one-resistor component, written against the public API.
+//! struct R { name: String, g: f64, c: Option<Conductance> }
+//! const T: [TerminalDecl; 2] = [TerminalDecl::new("p", Domain::Electrical), TerminalDecl::new("n", Domain::Electrical)];
+//! impl Component for R {
+//!     fn name(&self) -> &str { &self.name }
+//!     fn type_name(&self) -> &'static str { "example-resistor" }
+//!     fn terminals(&self) -> &[TerminalDecl] { &T }
+//!     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+//!         self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
+//!         Ok(())
+//!     }
+//!     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+//!         self.c.unwrap().stamp(l, self.g);
+//!         Ok(())
+//!     }
+//! }
+//! ```
+#![warn(missing_docs)]
+
+pub mod circuit;
+pub mod component;
+pub mod domain;
+pub mod error;
+pub mod integrate;
+pub mod linsolve;
+pub mod matrix;
+pub mod param;
+pub mod record;
+pub mod sim;
+pub mod stamp;
+
+pub use circuit::Circuit;
+pub use component::Component;
+pub use record::Sink;
+pub use sim::Simulator;
+
+/// The names most users need.
+pub mod prelude {
+    pub use crate::circuit::Circuit;
+    pub use crate::component::{Component, Load, Setup, View};
+    pub use crate::domain::{Domain, Nature};
+    pub use crate::error::{BuildError, ComponentError, SimError};
+    pub use crate::integrate::Method;
+    pub use crate::linsolve::SolverKind;
+    pub use crate::matrix::Unknown;
+    pub use crate::record::{Column, CsvSink, MemorySink, NullSink, Sink};
+    pub use crate::sim::{Options, Simulator, Stats, Stepping, TranSpec};
+}

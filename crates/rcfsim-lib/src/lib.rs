@@ -1,0 +1,43 @@
+//! # rcfsim-lib: the component library
+//!
+//! Per domain, one split (after the Modelica Standard Library): basic
+//! elements, sources, sensors. So far:
+//!
+//! - [`electrical::basic`]: resistor `R`, capacitor `C`, inductor `L`,
+//!   coupled inductors `K`;
+//! - [`electrical::sources`]: independent `V` and `I` with DC, PULSE, SIN,
+//!   PWL and EXP waveforms (SPICE semantics);
+//! - [`electrical::controlled`]: `E`, `G`, `F`, `H`;
+//! - [`electrical::semiconductors`]: the diode `D` (Shockley with series
+//!   resistance and junction-voltage limiting, or ideal piecewise-linear);
+//! - [`electrical::switches`]: the voltage-controlled switch `S` with
+//!   hysteresis (SPICE `SW`) and a time-controlled switch.
+//!
+//! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
+//! table, quantities) and a `from_params` constructor that the netlist
+//! layer calls.
+#![warn(missing_docs)]
+
+pub mod electrical;
+
+use rcfsim_core::param::ComponentInfo;
+
+/// Every built-in component type.
+pub fn catalogue() -> Vec<&'static ComponentInfo> {
+    use electrical::*;
+    vec![
+        &basic::Resistor::INFO,
+        &basic::Capacitor::INFO,
+        &basic::Inductor::INFO,
+        &basic::Coupling::INFO,
+        &sources::VoltageSource::INFO,
+        &sources::CurrentSource::INFO,
+        &controlled::Vcvs::INFO,
+        &controlled::Vccs::INFO,
+        &controlled::Cccs::INFO,
+        &controlled::Ccvs::INFO,
+        &semiconductors::Diode::INFO,
+        &switches::Switch::INFO,
+        &switches::TimeSwitch::INFO,
+    ]
+}
