@@ -223,6 +223,10 @@ pub struct Summary {
     pub solver: &'static str,
 }
 
+/// The step controller aims at this fraction of the tolerance, so that
+/// few steps are rejected and the accepted ones keep a margin.
+const STEP_AIM: f64 = 0.5;
+
 enum Fail {
     Singular(Option<usize>),
     NonFinite(usize),
@@ -1225,7 +1229,7 @@ impl Simulator {
                 if let Some(r) = ratio {
                     if r > 1.0 && hs > hmin * 1.01 {
                         self.stats.rejected_lte += 1;
-                        let f = (0.9 * r.powf(-1.0 / (coeffs.order as f64 + 1.0))).clamp(0.1, 0.9);
+                        let f = (STEP_AIM / r).powf(1.0 / (coeffs.order as f64 + 1.0)).clamp(0.1, 0.9);
                         self.x.copy_from_slice(&self.x_prev);
                         target = t + (hs * f).max(hmin);
                         at_bp = false;
@@ -1253,7 +1257,7 @@ impl Simulator {
             t = t_new;
             cda = cda.saturating_sub(1);
             let grow = match ratio {
-                Some(r) if r > 0.0 => (0.9 * r.powf(-1.0 / (order as f64 + 1.0))).clamp(0.2, 2.0),
+                Some(r) if r > 0.0 => (STEP_AIM / r).powf(1.0 / (order as f64 + 1.0)).clamp(0.2, 2.0),
                 _ => 2.0,
             };
             h = (h_used * grow).min(tmax);
