@@ -21,7 +21,8 @@ fn rc() -> Circuit {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 1.0).unwrap(), &["in", "0"]).unwrap();
     c.add(Resistor::new("R1", 1e3).unwrap(), &["in", "out"]).unwrap();
-    c.add(Capacitor::new("C1", 1e-6, Some(0.0)).unwrap(), &["out", "0"]).unwrap();
+    c.add(Capacitor::new("C1", 1e-6, Some(0.0)).unwrap(), &["out", "0"])
+        .unwrap();
     c
 }
 
@@ -29,7 +30,8 @@ fn rl() -> Circuit {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 1.0).unwrap(), &["in", "0"]).unwrap();
     c.add(Resistor::new("R1", 10.0).unwrap(), &["in", "a"]).unwrap();
-    c.add(Inductor::new("L1", 1e-2, Some(0.0)).unwrap(), &["a", "0"]).unwrap();
+    c.add(Inductor::new("L1", 1e-2, Some(0.0)).unwrap(), &["a", "0"])
+        .unwrap();
     c
 }
 
@@ -64,8 +66,10 @@ fn r_crit() -> f64 {
 
 fn lc() -> Circuit {
     let mut c = Circuit::new();
-    c.add(Capacitor::new("C1", C, Some(1.0)).unwrap(), &["top", "0"]).unwrap();
-    c.add(Inductor::new("L1", L, Some(0.0)).unwrap(), &["top", "0"]).unwrap();
+    c.add(Capacitor::new("C1", C, Some(1.0)).unwrap(), &["top", "0"])
+        .unwrap();
+    c.add(Inductor::new("L1", L, Some(0.0)).unwrap(), &["top", "0"])
+        .unwrap();
     c
 }
 
@@ -85,7 +89,8 @@ fn rc_sin() -> Circuit {
     };
     c.add(VoltageSource::new("V1", w).unwrap(), &["in", "0"]).unwrap();
     c.add(Resistor::new("R1", SIN_R).unwrap(), &["in", "out"]).unwrap();
-    c.add(Capacitor::new("C1", SIN_C, None).unwrap(), &["out", "0"]).unwrap();
+    c.add(Capacitor::new("C1", SIN_C, None).unwrap(), &["out", "0"])
+        .unwrap();
     c
 }
 
@@ -104,8 +109,13 @@ fn ladder() -> Circuit {
     c.add(VoltageSource::dc("V1", 1.0).unwrap(), &["n0", "0"]).unwrap();
     for k in 1..=LADDER_N {
         let (a, b) = (format!("n{}", k - 1), format!("n{k}"));
-        c.add(Resistor::new(&format!("R{k}"), LADDER_R).unwrap(), &[&a, &b]).unwrap();
-        c.add(Capacitor::new(&format!("C{k}"), LADDER_C, Some(0.0)).unwrap(), &[&b, "0"]).unwrap();
+        c.add(Resistor::new(&format!("R{k}"), LADDER_R).unwrap(), &[&a, &b])
+            .unwrap();
+        c.add(
+            Capacitor::new(&format!("C{k}"), LADDER_C, Some(0.0)).unwrap(),
+            &[&b, "0"],
+        )
+        .unwrap();
     }
     c
 }
@@ -223,7 +233,10 @@ fn observed_order_of_accuracy_for_every_method_and_fixture() {
         for m in Method::ALL {
             let (p, errs) = observed_order(&f, m);
             let want = m.order() as f64;
-            println!("{:<24} {:<6} order {:.3}  errors {:.3e} {:.3e} {:.3e}", f.name, m, p, errs[0], errs[1], errs[2]);
+            println!(
+                "{:<24} {:<6} order {:.3}  errors {:.3e} {:.3e} {:.3e}",
+                f.name, m, p, errs[0], errs[1], errs[2]
+            );
             if (p - want).abs() > 0.1 {
                 failures.push(format!("{} {}: order {p:.3}, want {want} ± 0.1", f.name, m));
             }
@@ -270,16 +283,28 @@ fn sinusoidal_steady_state_amplitude_and_phase() {
 fn tank_energy(s: &MemorySink) -> Vec<f64> {
     let v = s.column("c1.v").unwrap();
     let i = s.column("l1.i").unwrap();
-    v.iter().zip(&i).map(|(v, i)| 0.5 * C * v * v + 0.5 * L * i * i).collect()
+    v.iter()
+        .zip(&i)
+        .map(|(v, i)| 0.5 * C * v * v + 0.5 * L * i * i)
+        .collect()
 }
 
 fn run_tank(method: Method, periods: f64, per_period: f64) -> MemorySink {
     let period = 2.0 * PI * (L * C).sqrt();
-    let mut sim = lc().build(Options { method, ..Options::default() }).unwrap();
+    let mut sim = lc()
+        .build(Options {
+            method,
+            ..Options::default()
+        })
+        .unwrap();
     let cols = vec![sim.column("c1.v").unwrap(), sim.column("l1.i").unwrap()];
     let mut sink = MemorySink::default();
-    sim.tran(&TranSpec::fixed(period / per_period, periods * period).uic(), &cols, &mut sink)
-        .unwrap();
+    sim.tran(
+        &TranSpec::fixed(period / per_period, periods * period).uic(),
+        &cols,
+        &mut sink,
+    )
+    .unwrap();
     sink
 }
 
@@ -295,13 +320,22 @@ fn lc_tank_energy_trapezoidal_conserves_backward_euler_loses() {
     let e = tank_energy(&s);
     let e1 = e[1];
     let drift = e[1..].iter().map(|x| (x / e1 - 1.0).abs()).fold(0.0, f64::max);
-    println!("trapezoidal: max relative energy drift over 1000 periods = {drift:e} (first BE step lost {:e})", 1.0 - e1 / e[0]);
+    println!(
+        "trapezoidal: max relative energy drift over 1000 periods = {drift:e} (first BE step lost {:e})",
+        1.0 - e1 / e[0]
+    );
     assert!(drift < 1e-9, "drift {drift:e}");
 
     let s = run_tank(Method::BackwardEuler, 20.0, 50.0);
     let e = tank_energy(&s);
-    assert!(e.windows(2).all(|w| w[1] < w[0]), "backward Euler energy must decrease monotonically");
-    println!("backward Euler: energy after 20 periods = {:.3e} of the initial", e.last().unwrap() / e[0]);
+    assert!(
+        e.windows(2).all(|w| w[1] < w[0]),
+        "backward Euler energy must decrease monotonically"
+    );
+    println!(
+        "backward Euler: energy after 20 periods = {:.3e} of the initial",
+        e.last().unwrap() / e[0]
+    );
     assert!(e.last().unwrap() / e[0] < 0.5);
 }
 
@@ -317,7 +351,8 @@ fn switch_interrupting_an_inductor_rings_only_with_trapezoidal() {
         c.add(VoltageSource::dc("V1", 1.0).unwrap(), &["in", "0"]).unwrap();
         c.add(Resistor::new("R1", 1.0).unwrap(), &["in", "a"]).unwrap();
         c.add(Inductor::new("L1", 1e-3, None).unwrap(), &["a", "b"]).unwrap();
-        c.add(TimeSwitch::new("S1", 1e-3, 1e6, None, Some(1e-3)), &["b", "0"]).unwrap();
+        c.add(TimeSwitch::new("S1", 1e-3, 1e6, None, Some(1e-3)), &["b", "0"])
+            .unwrap();
         let mut sim = c
             .build(Options {
                 method,
@@ -339,7 +374,11 @@ fn switch_interrupting_an_inductor_rings_only_with_trapezoidal() {
     let trap = run(Method::Trapezoidal, false);
     let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let alternates = trap.windows(2).all(|w| w[0] * w[1] < 0.0);
-    let (pt, pg, pd) = (peak(&trap), peak(&run(Method::Gear2, false)), peak(&run(Method::Trapezoidal, true)));
+    let (pt, pg, pd) = (
+        peak(&trap),
+        peak(&run(Method::Gear2, false)),
+        peak(&run(Method::Trapezoidal, true)),
+    );
     println!("late |v_L| peak: trapezoidal {pt:.3e} V, Gear-2 {pg:.3e} V, trapezoidal + damping {pd:.3e} V");
     // Measured: trapezoidal 99.7 V (≈ L·i/h with i = 1 A, h = 10 µs),
     // alternating and not decaying; Gear-2 1.2e-6 V; damping 4.0e-2 V: the
@@ -347,7 +386,10 @@ fn switch_interrupting_an_inductor_rings_only_with_trapezoidal() {
     // which trapezoidal then carries on, 2,500 times below the undamped case.
     assert!(alternates, "trapezoidal should alternate in sign");
     assert!(pt > 10.0, "trapezoidal ringing should stay large: {pt}");
-    assert!((trap[trap.len() - 1].abs() / trap[0].abs()) > 0.9, "trapezoidal ringing should not decay");
+    assert!(
+        (trap[trap.len() - 1].abs() / trap[0].abs()) > 0.9,
+        "trapezoidal ringing should not decay"
+    );
     assert!(pg < 1e-6 * pt, "Gear-2 must not ring: {pg}");
     assert!(pd < 1e-3 * pt, "damping must cut the ringing by 1000x at least: {pd}");
 }
@@ -386,7 +428,11 @@ fn adaptive_stepping_meets_tolerance_on_rc_and_rlc() {
                 }
                 errs.push(err);
             }
-            assert!(errs[1] < errs[0] / 2.0, "{} {m}: error must fall with reltol: {errs:?}", f.name);
+            assert!(
+                errs[1] < errs[0] / 2.0,
+                "{} {m}: error must fall with reltol: {errs:?}",
+                f.name
+            );
         }
     }
 }
@@ -413,6 +459,9 @@ impl Component for StepLog {
     fn load(&mut self, _l: &mut Load<'_>) -> Result<(), ComponentError> {
         Ok(())
     }
+    fn has_accept(&self) -> bool {
+        true
+    }
     fn accept(&mut self, a: &mut Accept<'_>) {
         self.times.lock().unwrap().push(a.view().time());
     }
@@ -429,7 +478,8 @@ fn steps_land_on_every_pwl_corner() {
         let times = Arc::new(Mutex::new(vec![]));
         let mut c = Circuit::new();
         let pts: Vec<(f64, f64)> = corners.iter().copied().zip(values).collect();
-        c.add(VoltageSource::new("V1", Waveform::Pwl(pts)).unwrap(), &["in", "0"]).unwrap();
+        c.add(VoltageSource::new("V1", Waveform::Pwl(pts)).unwrap(), &["in", "0"])
+            .unwrap();
         c.add(Resistor::new("R1", 1e3).unwrap(), &["in", "out"]).unwrap();
         c.add(Capacitor::new("C1", 1e-7, None).unwrap(), &["out", "0"]).unwrap();
         c.add(StepLog { times: times.clone() }, &[]).unwrap();

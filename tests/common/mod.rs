@@ -48,9 +48,9 @@ pub fn max_error(f: &Fixture, sink: &MemorySink) -> f64 {
     let mut scale = 0.0f64;
     for (k, &t) in sink.time.iter().enumerate() {
         let ex = (f.exact)(t);
-        for j in 0..w {
-            err = err.max((sink.data[k * w + j] - ex[j]).abs());
-            scale = scale.max(ex[j].abs());
+        for (got, want) in sink.data[k * w..(k + 1) * w].iter().zip(&ex) {
+            err = err.max((got - want).abs());
+            scale = scale.max(want.abs());
         }
     }
     err / scale

@@ -154,7 +154,12 @@ impl Circuit {
             for (k, d) in c.internals().iter().enumerate() {
                 v.push(Unknown(unknowns.len() as u32));
                 unknowns.push(UnknownInfo {
-                    label: format!("'{}.{}' of component '{}'", c.name().to_ascii_lowercase(), d.name, c.name()),
+                    label: format!(
+                        "'{}.{}' of component '{}'",
+                        c.name().to_ascii_lowercase(),
+                        d.name,
+                        c.name()
+                    ),
                     name: format!("{}.{}", c.name().to_ascii_lowercase(), d.name),
                     nature: d.nature,
                     kind: UnknownKind::Internal(ci, k),

@@ -90,13 +90,25 @@ pub trait Component: Send {
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError>;
     /// Load `G` and `b` for the present iterate.
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError>;
-    /// Commit a converged, accepted step.
+    /// Commit a converged, accepted step. Called only when
+    /// [`Component::has_accept`] is true.
     fn accept(&mut self, _a: &mut Accept<'_>) {}
+    /// True when [`Component::accept`] does something (the driver calls
+    /// only those components, so that a large linear circuit pays nothing).
+    fn has_accept(&self) -> bool {
+        false
+    }
 
     /// True when `G` depends only on parameters, the step's integration
     /// coefficients and the committed discrete state (not on the iterate
     /// or on time). A circuit of linear components solves each step once.
     fn is_linear(&self) -> bool {
+        true
+    }
+    /// False when `load` adds nothing to `b` and keeps no state, so it can
+    /// be skipped when the factorisation is reused and only `b` is needed
+    /// (a linear resistor).
+    fn needs_rhs_load(&self) -> bool {
         true
     }
     /// Own convergence test after a Newton iteration (beyond the unknowns'
@@ -133,6 +145,10 @@ pub trait Component: Send {
     /// solution; return true if it changed, and the operating point is
     /// solved again.
     fn settle(&mut self, _v: &View<'_>) -> bool {
+        false
+    }
+    /// True when [`Component::max_step`] can return something.
+    fn has_max_step(&self) -> bool {
         false
     }
     /// The largest step this component allows next.

@@ -142,44 +142,39 @@ pub(crate) struct StateDecl {
 /// Number of past points kept for every state.
 const DEPTH: usize = 4;
 
+/// One state's history, in one cache line: `q[0]` at the step being
+/// computed, `q[1]` at the last accepted point, …; `qdot[0]`, `qdot[1]`.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct History {
+    q: [f64; DEPTH],
+    qdot: [f64; 2],
+}
+
 /// Flat storage of all states of the system and their history.
 ///
-/// `q[slot(0)]` is the value at the step being computed, `q[slot(1)]` at the
-/// last accepted point, and so on. `qdot` likewise (present and last).
+/// Level 0 is the value at the step being computed, level 1 at the last
+/// accepted point, and so on. Each state's history is one cache line, so
+/// integrating a state touches one line and accepting a step shifts it in
+/// place (no allocation).
 #[derive(Debug, Clone)]
 pub struct StateStore {
     pub(crate) decls: Vec<StateDecl>,
-    q: [Vec<f64>; DEPTH],
-    qdot: [Vec<f64>; 2],
-    /// Ring offset: physical index of logical level 0.
-    head: usize,
-    dhead: usize,
+    hist: Vec<History>,
 }
 
 impl StateStore {
     pub(crate) fn new() -> Self {
         StateStore {
             decls: Vec::new(),
-            q: Default::default(),
-            qdot: Default::default(),
-            head: 0,
-            dhead: 0,
+            hist: Vec::new(),
         }
     }
 
     pub(crate) fn declare(&mut self, owner: usize, name: &'static str, abstol: f64) -> StateId {
         let id = StateId(self.decls.len() as u32);
-        self.decls.push(StateDecl {
-            owner,
-            name,
-            abstol,
-        });
-        for v in &mut self.q {
-            v.push(0.0);
-        }
-        for v in &mut self.qdot {
-            v.push(0.0);
-        }
+        self.decls.push(StateDecl { owner, name, abstol });
+        self.hist.push(History::default());
         id
     }
 
@@ -193,25 +188,16 @@ impl StateStore {
         self.decls.is_empty()
     }
 
-    #[inline]
-    fn lvl(&self, level: usize) -> usize {
-        (self.head + level) % DEPTH
-    }
-    #[inline]
-    fn dlvl(&self, level: usize) -> usize {
-        (self.dhead + level) % 2
-    }
-
     /// The state at `level` steps back (0 = the step being computed).
     #[inline]
     pub fn q(&self, id: StateId, level: usize) -> f64 {
-        self.q[self.lvl(level)][id.0 as usize]
+        self.hist[id.0 as usize].q[level]
     }
 
     /// The derivative at `level` (0 = present, 1 = last accepted).
     #[inline]
     pub fn qdot(&self, id: StateId, level: usize) -> f64 {
-        self.qdot[self.dlvl(level)][id.0 as usize]
+        self.hist[id.0 as usize].qdot[level]
     }
 
     /// The one integration routine: stores `q` as the present value and
@@ -219,27 +205,19 @@ impl StateStore {
     /// sensitivity to `q`.
     #[inline]
     pub fn integrate(&mut self, c: &Coeffs, id: StateId, q: f64) -> (f64, f64) {
-        let i = id.0 as usize;
-        let (l0, l1, l2) = (self.lvl(0), self.lvl(1), self.lvl(2));
-        let d1 = self.dlvl(1);
-        self.q[l0][i] = q;
-        let qdot = c.a[0] * q + c.a[1] * self.q[l1][i] + c.a[2] * self.q[l2][i] + c.b1 * self.qdot[d1][i];
-        let d0 = self.dlvl(0);
-        self.qdot[d0][i] = qdot;
+        let h = &mut self.hist[id.0 as usize];
+        h.q[0] = q;
+        let qdot = c.a[0] * q + c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
+        h.qdot[0] = qdot;
         (qdot, c.a[0])
     }
 
-    /// Accept the present values: they become level 1.
+    /// Accept the present values: they become level 1; the new level 0
+    /// starts as a copy of them.
     pub(crate) fn rotate(&mut self) {
-        self.head = (self.head + DEPTH - 1) % DEPTH;
-        self.dhead = (self.dhead + 1) % 2;
-        // The new level 0 starts as a copy of level 1, a sensible first guess.
-        let (l0, l1) = (self.lvl(0), self.lvl(1));
-        let (d0, d1) = (self.dlvl(0), self.dlvl(1));
-        let n = self.decls.len();
-        for i in 0..n {
-            self.q[l0][i] = self.q[l1][i];
-            self.qdot[d0][i] = self.qdot[d1][i];
+        for h in &mut self.hist {
+            h.q = [h.q[0], h.q[0], h.q[1], h.q[2]];
+            h.qdot = [h.qdot[0], h.qdot[0]];
         }
     }
 
@@ -262,12 +240,15 @@ impl StateStore {
         let hp1 = h.powi(p as i32 + 1);
         let mut worst = (0.0f64, 0usize);
         for (i, d) in self.decls.iter().enumerate() {
-            let qs: [f64; DEPTH] = std::array::from_fn(|l| self.q[self.lvl(l)][i]);
+            let qs: [f64; DEPTH] = self.hist[i].q;
             let dd = divided_difference(&qs[..p + 2], &times[..p + 2]);
             let err = (c.lte_k * hp1 * dd).abs();
             let scale = qs[0].abs().max(qs[1].abs());
             // Tolerance on q, and on the flow q̇ integrated over the step.
-            let qd = self.qdot(StateId(i as u32), 0).abs().max(self.qdot(StateId(i as u32), 1).abs());
+            let qd = self
+                .qdot(StateId(i as u32), 0)
+                .abs()
+                .max(self.qdot(StateId(i as u32), 1).abs());
             let tol = reltol * scale.max(h * qd) + d.abstol;
             let r = err / tol;
             if r > worst.0 {
@@ -304,7 +285,11 @@ mod tests {
         let fd = |t: f64| 2.0 + if order == 2 { t } else { 0.0 };
         let c = Coeffs::new(method, order, h, hp);
         let got = c.a[0] * f(t1) + c.a[1] * f(t0) + c.a[2] * f(tm) + c.b1 * fd(t0);
-        assert!((got - fd(t1)).abs() < 1e-9, "{method} order {order}: {got} vs {}", fd(t1));
+        assert!(
+            (got - fd(t1)).abs() < 1e-9,
+            "{method} order {order}: {got} vs {}",
+            fd(t1)
+        );
     }
 
     #[test]

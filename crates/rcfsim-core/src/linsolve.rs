@@ -55,7 +55,7 @@ pub enum SolverKind {
 
 /// Largest system solved densely by [`SolverKind::Auto`]; chosen from the
 /// `linear_solvers` benchmark (see `docs/performance.md`).
-pub const DENSE_LIMIT: usize = 24;
+pub const DENSE_LIMIT: usize = 4;
 
 /// Make a solver for an `n`-unknown system.
 pub fn make_solver(kind: SolverKind, n: usize) -> Box<dyn LinearSolver> {
@@ -80,8 +80,8 @@ pub struct SparseLu {
 impl LinearSolver for SparseLu {
     fn analyze(&mut self, p: &Pattern) -> Result<(), FactorError> {
         let sym = SymbolicSparseColMatRef::new_checked(p.n, p.n, &p.col_ptr, None, &p.row_idx);
-        let symbolic = sparse_lu::factorize_symbolic_lu(sym, LuSymbolicParams::default())
-            .map_err(|_| FactorError::Backend)?;
+        let symbolic =
+            sparse_lu::factorize_symbolic_lu(sym, LuSymbolicParams::default()).map_err(|_| FactorError::Backend)?;
         let freq = symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
         let sreq = symbolic.solve_in_place_scratch::<f64>(1, Par::Seq);
         self.factor_mem = Some(MemBuffer::try_new(freq).map_err(|_| FactorError::Backend)?);
@@ -97,13 +97,7 @@ impl LinearSolver for SparseLu {
         let sym = SymbolicSparseColMatRef::new_checked(p.n, p.n, &p.col_ptr, None, &p.row_idx);
         let a = SparseColMatRef::new(sym, &values[..p.nnz()]);
         self.factored = false;
-        let res = symbolic.factorize_numeric_lu(
-            &mut self.numeric,
-            a,
-            Par::Seq,
-            MemStack::new(mem),
-            Default::default(),
-        );
+        let res = symbolic.factorize_numeric_lu(&mut self.numeric, a, Par::Seq, MemStack::new(mem), Default::default());
         match res {
             Ok(_) => {
                 self.factored = true;
@@ -172,8 +166,9 @@ impl LinearSolver for DenseLu {
         let n = p.n;
         self.lu.fill(0.0);
         for j in 0..n {
-            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                self.lu[(p.row_idx[k], j)] = values[k];
+            let (a, b) = (p.col_ptr[j], p.col_ptr[j + 1]);
+            for (&r, &v) in p.row_idx[a..b].iter().zip(&values[a..b]) {
+                self.lu[(r, j)] = v;
             }
         }
         // Scale-aware singularity test: a pivot below eps·max|A| is zero.
@@ -190,7 +185,7 @@ impl LinearSolver for DenseLu {
         self.factored = false;
         for j in 0..n {
             let d = self.lu[(j, j)];
-            if !(d.abs() > amax * 1e-15) {
+            if d.is_nan() || d.abs() <= amax * 1e-15 {
                 // Column j of U: report the original column of the pivot.
                 return Err(FactorError::Singular { column: Some(j) });
             }
@@ -252,14 +247,20 @@ mod tests {
         let x_true: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
         // b = A x
         let mut b = vec![0.0; n];
-        for j in 0..n {
+        for (j, xj) in x_true.iter().enumerate() {
             for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                b[p.row_idx[k]] += v[k] * x_true[j];
+                b[p.row_idx[k]] += v[k] * xj;
             }
         }
         s.solve(&mut b);
         for i in 0..n {
-            assert!((b[i] - x_true[i]).abs() < 1e-12, "{}: {} vs {}", s.name(), b[i], x_true[i]);
+            assert!(
+                (b[i] - x_true[i]).abs() < 1e-12,
+                "{}: {} vs {}",
+                s.name(),
+                b[i],
+                x_true[i]
+            );
         }
     }
 

@@ -23,12 +23,20 @@ impl Unknown {
     /// Index in the solution vector, `None` for the reference node.
     #[inline]
     pub fn index(self) -> Option<usize> {
-        if self.is_ground() { None } else { Some(self.0 as usize) }
+        if self.is_ground() {
+            None
+        } else {
+            Some(self.0 as usize)
+        }
     }
     /// The position in a vector that has one trash entry at `n` for ground.
     #[inline]
     pub(crate) fn pos(self, n: usize) -> usize {
-        if self.is_ground() { n } else { self.0 as usize }
+        if self.is_ground() {
+            n
+        } else {
+            self.0 as usize
+        }
     }
 }
 
@@ -117,8 +125,9 @@ impl Pattern {
         writeln!(out, "%%MatrixMarket matrix coordinate real general")?;
         writeln!(out, "{} {} {}", self.n, self.n, self.nnz())?;
         for j in 0..self.n {
-            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
-                writeln!(out, "{} {} {:e}", self.row_idx[p] + 1, j + 1, values[p])?;
+            let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);
+            for (r, v) in self.row_idx[a..b].iter().zip(&values[a..b]) {
+                writeln!(out, "{} {} {:e}", r + 1, j + 1, v)?;
             }
         }
         Ok(())

@@ -130,22 +130,28 @@ impl ParamValues {
             .collect();
         let mut is_given = vec![false; specs.len()];
         for &(name, v) in given {
-            let k = specs.iter().position(|s| s.matches(name)).ok_or_else(|| BuildError::Reference {
-                component: component.to_string(),
-                message: format!(
-                    "unknown parameter '{name}'{} (parameters: {})",
-                    suggest(name, specs.iter().map(|s| s.name))
-                        .map(|s| format!(", did you mean '{s}'?"))
-                        .unwrap_or_default(),
-                    specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
-                ),
-            })?;
-            specs[k].constraint.check(v).map_err(|expected| BuildError::BadParameter {
-                component: component.to_string(),
-                param: specs[k].name.to_string(),
-                value: v,
-                expected: format!("expected {expected}"),
-            })?;
+            let k = specs
+                .iter()
+                .position(|s| s.matches(name))
+                .ok_or_else(|| BuildError::Reference {
+                    component: component.to_string(),
+                    message: format!(
+                        "unknown parameter '{name}'{} (parameters: {})",
+                        suggest(name, specs.iter().map(|s| s.name))
+                            .map(|s| format!(", did you mean '{s}'?"))
+                            .unwrap_or_default(),
+                        specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+                    ),
+                })?;
+            specs[k]
+                .constraint
+                .check(v)
+                .map_err(|expected| BuildError::BadParameter {
+                    component: component.to_string(),
+                    param: specs[k].name.to_string(),
+                    value: v,
+                    expected: format!("expected {expected}"),
+                })?;
             values[k] = Some(v);
             is_given[k] = true;
         }

@@ -56,6 +56,9 @@ pub struct Options {
     pub event_tol: f64,
     /// Keep the energy ledger (∫ supplied and dissipated power, stored energy).
     pub energy: bool,
+    /// Refactor the matrix at every Newton iteration even when it did not
+    /// change (for benchmarks and for checking the reuse logic).
+    pub always_refactor: bool,
 }
 
 impl Default for Options {
@@ -74,6 +77,7 @@ impl Default for Options {
             hmin: None,
             event_tol: 1e-6,
             energy: false,
+            always_refactor: false,
         }
     }
 }
@@ -179,7 +183,12 @@ impl Ledger {
     /// `supplied − dissipated − Δstored`, relative to the largest term.
     pub fn closure_error(&self) -> f64 {
         let d = self.stored - self.stored_start;
-        let scale = self.supplied.abs().max(self.dissipated.abs()).max(d.abs()).max(f64::MIN_POSITIVE);
+        let scale = self
+            .supplied
+            .abs()
+            .max(self.dissipated.abs())
+            .max(d.abs())
+            .max(f64::MIN_POSITIVE);
         (self.supplied - self.dissipated - d) / scale
     }
 }
@@ -230,7 +239,11 @@ const STEP_AIM: f64 = 0.5;
 enum Fail {
     Singular(Option<usize>),
     NonFinite(usize),
-    NoConv { worst: usize, component: Option<usize>, iterations: usize },
+    NoConv {
+        worst: usize,
+        component: Option<usize>,
+        iterations: usize,
+    },
     Component(usize, String),
 }
 
@@ -260,6 +273,9 @@ pub struct Simulator {
     nonlinear: bool,
     bp_comps: Vec<usize>,
     ev_comps: Vec<usize>,
+    rhs_comps: Vec<usize>,
+    accept_comps: Vec<usize>,
+    max_step_comps: Vec<usize>,
     factor_key: Option<FactorKey>,
     generation: u64,
     stats: Stats,
@@ -306,6 +322,9 @@ impl Simulator {
         let nonlinear = comps.iter().any(|c| !c.is_linear());
         let bp_comps = (0..comps.len()).filter(|&i| comps[i].has_breakpoints()).collect();
         let ev_comps = (0..comps.len()).filter(|&i| comps[i].has_events()).collect();
+        let rhs_comps = (0..comps.len()).filter(|&i| comps[i].needs_rhs_load()).collect();
+        let accept_comps = (0..comps.len()).filter(|&i| comps[i].has_accept()).collect();
+        let max_step_comps = (0..comps.len()).filter(|&i| comps[i].has_max_step()).collect();
         let nnz = pattern.nnz();
         Simulator {
             comps,
@@ -323,6 +342,9 @@ impl Simulator {
             nonlinear,
             bp_comps,
             ev_comps,
+            rhs_comps,
+            accept_comps,
+            max_step_comps,
             factor_key: None,
             generation: 0,
             stats: Stats::default(),
@@ -472,7 +494,9 @@ impl Simulator {
                 probe: Probe::Unknown(u),
             });
         }
-        Err(format!("'{spec}' is neither a node, a v(...)/i(...) item nor a component quantity"))
+        Err(format!(
+            "'{spec}' is neither a node, a v(...)/i(...) item nor a component quantity"
+        ))
     }
 
     fn quantity_column(&self, comp: &str, q: &str, name: String) -> Result<Column, String> {
@@ -562,8 +586,14 @@ impl Simulator {
             want_matrix,
             noncon: false,
         };
-        for (i, c) in self.comps.iter_mut().enumerate() {
-            c.load(&mut l).map_err(|e| Fail::Component(i, e.0))?;
+        if want_matrix {
+            for (i, c) in self.comps.iter_mut().enumerate() {
+                c.load(&mut l).map_err(|e| Fail::Component(i, e.0))?;
+            }
+        } else {
+            for &i in &self.rhs_comps {
+                self.comps[i].load(&mut l).map_err(|e| Fail::Component(i, e.0))?;
+            }
         }
         let noncon = l.noncon;
         if want_matrix && gmin > 0.0 {
@@ -605,7 +635,7 @@ impl Simulator {
         let reltol = self.opts.reltol;
         let mut worst = (0.0f64, 0usize);
         for iter in 0..max_iter.max(1) {
-            let want = self.nonlinear || self.factor_key != Some(key);
+            let want = self.nonlinear || self.opts.always_refactor || self.factor_key != Some(key);
             let noncon = self.load_all(mode, coeffs, time, time_prev, source_factor, iter, want, gmin)?;
             if want {
                 self.factor_key = None;
@@ -691,7 +721,10 @@ impl Simulator {
                 time,
                 unknown: col.map(label).unwrap_or_else(|| "an unidentified unknown".into()),
             },
-            Fail::NonFinite(i) => SimError::NonFinite { time, unknown: label(i) },
+            Fail::NonFinite(i) => SimError::NonFinite {
+                time,
+                unknown: label(i),
+            },
             Fail::NoConv {
                 worst,
                 component,
@@ -855,9 +888,9 @@ impl Simulator {
 
     fn comps_max_step(&self) -> f64 {
         let v = self.view();
-        self.comps
+        self.max_step_comps
             .iter()
-            .filter_map(|c| c.max_step(&v))
+            .filter_map(|&i| self.comps[i].max_step(&v))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -920,8 +953,8 @@ impl Simulator {
                 view,
                 discontinuity: false,
             };
-            for c in self.comps.iter_mut() {
-                c.accept(&mut a);
+            for &i in &self.accept_comps {
+                self.comps[i].accept(&mut a);
             }
             disc = disc || a.discontinuity;
         }
@@ -969,7 +1002,7 @@ impl Simulator {
             return bad("TSTART must lie in [0, TSTOP)");
         }
         if let Some(m) = spec.max_step {
-            if !(m > 0.0) {
+            if m.is_nan() || m <= 0.0 {
                 return bad("TMAX must be positive");
             }
         }
@@ -1295,7 +1328,8 @@ impl Simulator {
             let l1 = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
             let l2 = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
             for k in 0..self.probe_buf.len() {
-                self.probe_buf[k] = l0 * self.probe_hist[0][k] + l1 * self.probe_hist[1][k] + l2 * self.probe_hist[2][k];
+                self.probe_buf[k] =
+                    l0 * self.probe_hist[0][k] + l1 * self.probe_hist[1][k] + l2 * self.probe_hist[2][k];
             }
         } else {
             let (t0, t1) = (ts[0], ts[1]);

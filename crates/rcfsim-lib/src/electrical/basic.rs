@@ -36,8 +36,11 @@ pub struct Resistor {
     c: Option<Conductance>,
 }
 
-static R_PARAMS: [ParamSpec; 1] = [ParamSpec::new("r", "Ohm", Default::Required, "resistance (non-zero; negative allowed)")
-    .aliases(&["resistance", "value"])];
+static R_PARAMS: [ParamSpec; 1] =
+    [
+        ParamSpec::new("r", "Ohm", Default::Required, "resistance (non-zero; negative allowed)")
+            .aliases(&["resistance", "value"]),
+    ];
 
 impl Resistor {
     /// Type description.
@@ -93,6 +96,9 @@ impl Component for Resistor {
             self.c.expect("set up").stamp(l, 1.0 / self.r);
         }
         Ok(())
+    }
+    fn needs_rhs_load(&self) -> bool {
+        false
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &IV

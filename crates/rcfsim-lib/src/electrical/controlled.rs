@@ -15,7 +15,8 @@ static BRANCH: [InternalDecl; 1] = [InternalDecl {
     nature: Nature::through(Domain::Electrical),
 }];
 
-static GAIN: [ParamSpec; 1] = [ParamSpec::new("gain", "1, S, A/A or V/A", Default::Required, "gain").aliases(&["value"])];
+static GAIN: [ParamSpec; 1] =
+    [ParamSpec::new("gain", "1, S, A/A or V/A", Default::Required, "gain").aliases(&["value"])];
 
 /// Find the branch current of voltage source `name`.
 fn control_branch(s: &Setup<'_>, me: &str, name: &str) -> Result<Unknown, BuildError> {
@@ -80,8 +81,21 @@ impl Component for Vcvs {
         &BRANCH
     }
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (p, n, cp, cn, j) = (s.terminal(0), s.terminal(1), s.terminal(2), s.terminal(3), s.internal(0));
-        self.slots = Some([s.slot(p, j), s.slot(n, j), s.slot(j, p), s.slot(j, n), s.slot(j, cp), s.slot(j, cn)]);
+        let (p, n, cp, cn, j) = (
+            s.terminal(0),
+            s.terminal(1),
+            s.terminal(2),
+            s.terminal(3),
+            s.internal(0),
+        );
+        self.slots = Some([
+            s.slot(p, j),
+            s.slot(n, j),
+            s.slot(j, p),
+            s.slot(j, n),
+            s.slot(j, cp),
+            s.slot(j, cn),
+        ]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {

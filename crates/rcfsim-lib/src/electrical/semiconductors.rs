@@ -20,8 +20,13 @@ static D_PARAMS: [ParamSpec; 7] = [
     ParamSpec::new("is", "A", Default::Value(1e-14), "saturation current").constraint(Constraint::Positive),
     ParamSpec::new("n", "1", Default::Value(1.0), "emission coefficient").constraint(Constraint::Positive),
     ParamSpec::new("rs", "Ohm", Default::Value(0.0), "series resistance").constraint(Constraint::NonNegative),
-    ParamSpec::new("ideal", "0|1", Default::Value(0.0), "1: ideal piecewise-linear diode (RON, ROFF, VF)")
-        .constraint(Constraint::Range(0.0, 1.0)),
+    ParamSpec::new(
+        "ideal",
+        "0|1",
+        Default::Value(0.0),
+        "1: ideal piecewise-linear diode (RON, ROFF, VF)",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
     ParamSpec::new("ron", "Ohm", Default::Value(1e-3), "ideal diode: on resistance").constraint(Constraint::Positive),
     ParamSpec::new("roff", "Ohm", Default::Value(1e9), "ideal diode: off resistance").constraint(Constraint::Positive),
     ParamSpec::new("vf", "V", Default::Value(0.0), "ideal diode: forward threshold voltage"),
@@ -226,8 +231,15 @@ impl Component for Diode {
         if !crossed {
             return None;
         }
-        let f = if v1 != v0 { ((vf - v0) / (v1 - v0)).clamp(0.0, 1.0) } else { 1.0 };
+        let f = if v1 != v0 {
+            ((vf - v0) / (v1 - v0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         Some(v.time_prev() + f * (v.time() - v.time_prev()))
+    }
+    fn has_accept(&self) -> bool {
+        true
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         if let Model::Ideal { vf, .. } = self.model {

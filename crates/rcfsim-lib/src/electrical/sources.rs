@@ -255,7 +255,12 @@ impl Waveform {
     }
 }
 
-static SRC_PARAMS: [ParamSpec; 1] = [ParamSpec::new("dc", "V or A", Default::Value(0.0), "DC value (or a waveform)")];
+static SRC_PARAMS: [ParamSpec; 1] = [ParamSpec::new(
+    "dc",
+    "V or A",
+    Default::Value(0.0),
+    "DC value (or a waveform)",
+)];
 
 static SRC_QUANTITIES: [QuantityDecl; 3] = IV;
 
@@ -320,7 +325,12 @@ impl Component for VoltageSource {
         &BRANCH
     }
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.c = Some(AcrossConstraint::reserve(s, s.terminal(0), s.terminal(1), s.internal(0)));
+        self.c = Some(AcrossConstraint::reserve(
+            s,
+            s.terminal(0),
+            s.terminal(1),
+            s.internal(0),
+        ));
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {

@@ -13,12 +13,22 @@ use rcfsim_core::Component;
 
 static SW_PARAMS: [ParamSpec; 5] = [
     ParamSpec::new("vt", "V", Default::Value(0.0), "threshold voltage"),
-    ParamSpec::new("vh", "V", Default::Value(0.0), "hysteresis voltage (on above VT+VH, off below VT−VH)")
-        .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "vh",
+        "V",
+        Default::Value(0.0),
+        "hysteresis voltage (on above VT+VH, off below VT−VH)",
+    )
+    .constraint(Constraint::NonNegative),
     ParamSpec::new("ron", "Ohm", Default::Value(1.0), "on resistance").constraint(Constraint::Positive),
     ParamSpec::new("roff", "Ohm", Default::Value(1e12), "off resistance").constraint(Constraint::Positive),
-    ParamSpec::new("on", "0|1", Default::Value(0.0), "initial state when the control lies inside the hysteresis band")
-        .constraint(Constraint::Range(0.0, 1.0)),
+    ParamSpec::new(
+        "on",
+        "0|1",
+        Default::Value(0.0),
+        "initial state when the control lies inside the hysteresis band",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
 ];
 
 /// Voltage-controlled switch between `p` and `n`, controlled by
@@ -60,17 +70,32 @@ impl Switch {
     }
     /// From resolved parameters.
     pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(name, p.get("vt"), p.get("vh"), p.get("ron"), p.get("roff"), p.get("on") >= 0.5))
+        Ok(Self::new(
+            name,
+            p.get("vt"),
+            p.get("vh"),
+            p.get("ron"),
+            p.get("roff"),
+            p.get("on") >= 0.5,
+        ))
     }
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
         Self::from_params(name, &ParamValues::resolve(&SW_PARAMS, name, given)?)
     }
     fn next_state(&self, c: f64) -> bool {
-        if self.on { c >= self.vt - self.vh } else { c > self.vt + self.vh }
+        if self.on {
+            c >= self.vt - self.vh
+        } else {
+            c > self.vt + self.vh
+        }
     }
     fn g_now(&self) -> f64 {
-        if self.on { self.gon } else { self.goff }
+        if self.on {
+            self.gon
+        } else {
+            self.goff
+        }
     }
 }
 
@@ -105,13 +130,23 @@ impl Component for Switch {
         true
     }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let (c0, c1) = (v.x_prev(self.ctl.0) - v.x_prev(self.ctl.1), v.across(self.ctl.0, self.ctl.1));
+        let (c0, c1) = (
+            v.x_prev(self.ctl.0) - v.x_prev(self.ctl.1),
+            v.across(self.ctl.0, self.ctl.1),
+        );
         if self.next_state(c1) == self.on {
             return None;
         }
         let thr = if self.on { self.vt - self.vh } else { self.vt + self.vh };
-        let f = if c1 != c0 { ((thr - c0) / (c1 - c0)).clamp(0.0, 1.0) } else { 1.0 };
+        let f = if c1 != c0 {
+            ((thr - c0) / (c1 - c0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         Some(v.time_prev() + f * (v.time() - v.time_prev()))
+    }
+    fn has_accept(&self) -> bool {
+        true
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let c = a.view().across(self.ctl.0, self.ctl.1);
@@ -192,10 +227,20 @@ impl TimeSwitch {
     }
     /// From resolved parameters.
     pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(name, p.get("ron"), p.get("roff"), p.opt("ton"), p.opt("toff")))
+        Ok(Self::new(
+            name,
+            p.get("ron"),
+            p.get("roff"),
+            p.opt("ton"),
+            p.opt("toff"),
+        ))
     }
     fn g_now(&self) -> f64 {
-        if self.closed { self.gon } else { self.goff }
+        if self.closed {
+            self.gon
+        } else {
+            self.goff
+        }
     }
 }
 
@@ -221,7 +266,11 @@ impl Component for TimeSwitch {
         true
     }
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        [self.ton, self.toff].into_iter().flatten().filter(|&b| b > t).reduce(f64::min)
+        [self.ton, self.toff]
+            .into_iter()
+            .flatten()
+            .filter(|&b| b > t)
+            .reduce(f64::min)
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         // Instants at or before the start apply from the start.
@@ -233,6 +282,9 @@ impl Component for TimeSwitch {
             }
         }
         before != self.closed
+    }
+    fn has_accept(&self) -> bool {
+        true
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         // The step that ends on the instant still used the old state; the

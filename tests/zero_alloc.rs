@@ -1,0 +1,108 @@
+//! The hot loop allocates nothing: a counting global allocator watches
+//! 1,000 fixed steps of an RC ladder after warm-up.
+
+use rcfsim::core::prelude::*;
+use rcfsim::lib::electrical::basic::*;
+use rcfsim::lib::electrical::sources::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Reads the allocation counter at two output rows; nothing else.
+struct Probe {
+    rows: usize,
+    at: [usize; 2],
+    marks: [usize; 2],
+    last: f64,
+}
+
+impl Sink for Probe {
+    fn begin(&mut self, _c: &[Column]) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn row(&mut self, _t: f64, v: &[f64]) -> Result<(), SimError> {
+        self.rows += 1;
+        for k in 0..2 {
+            if self.rows == self.at[k] {
+                self.marks[k] = ALLOCS.load(Ordering::Relaxed);
+            }
+        }
+        self.last = v[0];
+        Ok(())
+    }
+}
+
+fn ladder(n: usize, method: Method, solver: SolverKind) -> Simulator {
+    let mut c = Circuit::new();
+    let w = Waveform::Sin {
+        vo: 0.0,
+        va: 1.0,
+        freq: 1e4,
+        td: 0.0,
+        theta: 0.0,
+        phase: 0.0,
+    };
+    c.add(VoltageSource::new("V1", w).unwrap(), &["n0", "0"]).unwrap();
+    for k in 1..=n {
+        let (a, b) = (format!("n{}", k - 1), format!("n{k}"));
+        c.add(Resistor::new(&format!("R{k}"), 10.0).unwrap(), &[&a, &b])
+            .unwrap();
+        c.add(Capacitor::new(&format!("C{k}"), 1e-9, None).unwrap(), &[&b, "0"])
+            .unwrap();
+    }
+    c.build(Options {
+        method,
+        solver,
+        ..Options::default()
+    })
+    .unwrap()
+}
+
+#[test]
+fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
+    for method in Method::ALL {
+        for solver in [SolverKind::Sparse, SolverKind::Dense] {
+            let n = if solver == SolverKind::Dense { 10 } else { 500 };
+            let mut sim = ladder(n, method, solver);
+            let cols = vec![sim.column(&format!("v(n{n})")).unwrap(), sim.column("c1.i").unwrap()];
+            // Warm-up: 100 steps (start-up BE step, first factorisations).
+            let mut p = Probe {
+                rows: 0,
+                at: [101, 1101],
+                marks: [0; 2],
+                last: 0.0,
+            };
+            sim.tran(&TranSpec::fixed(1e-8, 1.2e-5), &cols, &mut p).unwrap();
+            let allocs = p.marks[1] - p.marks[0];
+            println!(
+                "{method} {solver:?}: {allocs} allocations in 1000 steps, {} factorisations",
+                sim.stats().factorizations
+            );
+            assert!(p.last.is_finite());
+            assert_eq!(allocs, 0, "{method} {solver:?}: the step loop allocated");
+            // Linear circuit at a fixed step: factored for the start-up BE
+            // step and once for the method, then only solves.
+            assert!(sim.stats().factorizations <= 3, "{:?}", sim.stats());
+        }
+    }
+}
