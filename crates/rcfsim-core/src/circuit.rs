@@ -4,6 +4,7 @@
 use crate::component::{Component, OtherComponent, Setup};
 use crate::domain::{Domain, Nature};
 use crate::error::BuildError;
+use crate::group::Components;
 use crate::integrate::StateStore;
 use crate::linsolve::{make_solver, FactorError};
 use crate::matrix::{PatternBuilder, Unknown};
@@ -31,7 +32,7 @@ pub(crate) struct NodeInfo {
 pub struct Circuit {
     nodes: Vec<NodeInfo>,
     node_map: HashMap<String, usize>,
-    comps: Vec<Box<dyn Component>>,
+    comps: Components,
     comp_map: HashMap<String, usize>,
     conns: Vec<Vec<Option<usize>>>,
 }
@@ -44,12 +45,30 @@ impl Circuit {
 
     /// Connect `component` to `nodes` (one per terminal, in order). Node
     /// names are case-insensitive; `0` and `gnd` are the reference node.
-    pub fn add(&mut self, component: impl Component + 'static, nodes: &[&str]) -> Result<usize, BuildError> {
-        self.add_boxed(Box::new(component), nodes)
+    /// Components of one type are stored together (see [`Components`]).
+    pub fn add<T: Component + 'static>(&mut self, component: T, nodes: &[&str]) -> Result<usize, BuildError> {
+        let conn = self.connect(&component, nodes)?;
+        let id = self.comps.push(component);
+        self.finish_add(id, conn);
+        Ok(id)
     }
 
-    /// [`Circuit::add`] for a boxed component.
+    /// [`Circuit::add`] for a boxed component (stored apart from the typed
+    /// groups; each call dispatches dynamically).
     pub fn add_boxed(&mut self, component: Box<dyn Component>, nodes: &[&str]) -> Result<usize, BuildError> {
+        let conn = self.connect(component.as_ref(), nodes)?;
+        let id = self.comps.push_boxed(component);
+        self.finish_add(id, conn);
+        Ok(id)
+    }
+
+    fn finish_add(&mut self, id: usize, conn: Vec<Option<usize>>) {
+        self.comp_map.insert(self.comps.get(id).name().to_ascii_lowercase(), id);
+        self.conns.push(conn);
+    }
+
+    /// Check the name, terminal count and domains; create nodes.
+    fn connect(&mut self, component: &dyn Component, nodes: &[&str]) -> Result<Vec<Option<usize>>, BuildError> {
         let name = component.name().to_string();
         let key = name.to_ascii_lowercase();
         if self.comp_map.contains_key(&key) {
@@ -99,11 +118,7 @@ impl Circuit {
             };
             conn.push(Some(idx));
         }
-        let id = self.comps.len();
-        self.comp_map.insert(key, id);
-        self.comps.push(component);
-        self.conns.push(conn);
-        Ok(id)
+        Ok(conn)
     }
 
     /// Number of nodes (not counting the reference).
@@ -171,35 +186,27 @@ impl Circuit {
         let mut pattern = PatternBuilder::default();
         let mut store = StateStore::new();
         let mut comps = comps;
-        // Setup each component; it may look at the others (already set up or
-        // not), so it is taken out of the list while it runs.
+        // What a component may learn of another at setup, taken beforehand.
+        let infos: Vec<(&'static str, Vec<(&'static str, f64)>)> =
+            comps.iter().map(|c| (c.type_name(), c.params())).collect();
         for ci in 0..comps.len() {
-            let mut c = std::mem::replace(&mut comps[ci], Box::new(Placeholder));
-            {
-                let comps_ref = &comps;
-                let ints_ref = &int_unknowns;
-                let map_ref = &comp_map;
-                let lookup = move |name: &str| -> Option<OtherComponent<'_>> {
-                    let &i = map_ref.get(&name.to_ascii_lowercase())?;
-                    if i == ci {
-                        return None;
-                    }
-                    Some(OtherComponent {
-                        component: comps_ref[i].as_ref(),
-                        internals: &ints_ref[i],
-                    })
-                };
-                let mut s = Setup {
-                    index: ci,
-                    terminals: &term_unknowns[ci],
-                    internals: &int_unknowns[ci],
-                    pattern: &mut pattern,
-                    store: &mut store,
-                    lookup: &lookup,
-                };
-                c.setup(&mut s)?;
-            }
-            comps[ci] = c;
+            let lookup = |name: &str| -> Option<OtherComponent<'_>> {
+                let &i = comp_map.get(&name.to_ascii_lowercase())?;
+                (i != ci).then(|| OtherComponent {
+                    type_name: infos[i].0,
+                    internals: &int_unknowns[i],
+                    params: &infos[i].1,
+                })
+            };
+            let mut s = Setup {
+                index: ci,
+                terminals: &term_unknowns[ci],
+                internals: &int_unknowns[ci],
+                pattern: &mut pattern,
+                store: &mut store,
+                lookup: &lookup,
+            };
+            comps.get_mut(ci).setup(&mut s)?;
         }
         let pattern = pattern.build(n);
         let mut solver = make_solver(opts.solver, n);
@@ -209,26 +216,5 @@ impl Circuit {
             }
         })?;
         Ok(Simulator::new(comps, unknowns, pattern, solver, store, opts))
-    }
-}
-
-/// Stands in for a component while it is being set up.
-struct Placeholder;
-
-impl Component for Placeholder {
-    fn name(&self) -> &str {
-        ""
-    }
-    fn type_name(&self) -> &'static str {
-        "placeholder"
-    }
-    fn terminals(&self) -> &[crate::component::TerminalDecl] {
-        &[]
-    }
-    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
-        Ok(())
-    }
-    fn load(&mut self, _l: &mut crate::component::Load<'_>) -> Result<(), crate::error::ComponentError> {
-        Ok(())
     }
 }

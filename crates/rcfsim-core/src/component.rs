@@ -175,20 +175,34 @@ pub trait Component: Send {
     fn supplied_power(&self, _v: &View<'_>) -> f64 {
         0.0
     }
-    /// A numeric parameter by name (lower case), for other components and
-    /// for inspection.
-    fn param(&self, _name: &str) -> Option<f64> {
-        None
+    /// The numeric parameters other components may read at setup (an
+    /// inductor's `l` for a coupling), as (lower-case name, value).
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
+    /// A numeric parameter by name (lower case), from [`Component::params`].
+    fn param(&self, name: &str) -> Option<f64> {
+        self.params().into_iter().find(|(n, _)| *n == name).map(|(_, v)| v)
     }
 }
 
-/// Where a component's internal unknowns are, for components that refer to
-/// another (a coupling `K` to its inductors).
+/// What a component may know of another at setup (a coupling `K` of its
+/// inductors, a current-controlled source of its voltage source).
+#[derive(Debug, Clone, Copy)]
 pub struct OtherComponent<'a> {
-    /// The component.
-    pub component: &'a dyn Component,
+    /// Its type name.
+    pub type_name: &'static str,
     /// Its internal unknowns.
     pub internals: &'a [Unknown],
+    /// Its parameters ([`Component::params`]).
+    pub params: &'a [(&'static str, f64)],
+}
+
+impl OtherComponent<'_> {
+    /// Parameter `name`.
+    pub fn param(&self, name: &str) -> Option<f64> {
+        self.params.iter().find(|(n, _)| *n == name).map(|&(_, v)| v)
+    }
 }
 
 /// Setup context: the component's unknowns, slot and state reservation.
@@ -218,6 +232,13 @@ impl<'a> Setup<'a> {
     /// state's unit) for the truncation-error control.
     pub fn state(&mut self, name: &'static str, abstol: f64) -> StateId {
         self.store.declare(self.index, name, abstol)
+    }
+    /// Declare a state that is a fixed linear combination of unknowns,
+    /// `q = Σ cₖ·x(uₖ)` (a linear capacitor's charge, an inductor's flux).
+    /// The component still integrates it in `load`; after each solve the
+    /// core recomputes it from the solution without calling the component.
+    pub fn linear_state(&mut self, name: &'static str, abstol: f64, terms: &[(Unknown, f64)]) -> StateId {
+        self.store.declare_linear(self.index, name, abstol, terms)
     }
     /// Another component by name (case-insensitive).
     pub fn component(&self, name: &str) -> Option<OtherComponent<'a>> {

@@ -137,6 +137,9 @@ pub(crate) struct StateDecl {
     pub owner: usize,
     pub name: &'static str,
     pub abstol: f64,
+    /// True for a state that is a fixed linear combination of unknowns
+    /// (`q = C·(v_a − v_b)`): the core recomputes it from the solution.
+    pub linear: bool,
 }
 
 /// Number of past points kept for every state.
@@ -161,6 +164,10 @@ struct History {
 pub struct StateStore {
     pub(crate) decls: Vec<StateDecl>,
     hist: Vec<History>,
+    /// Linear states: (state, first term, end of terms).
+    lin: Vec<(u32, u32, u32)>,
+    /// Terms of linear states: (unknown index, coefficient).
+    lin_terms: Vec<(u32, f64)>,
 }
 
 impl StateStore {
@@ -168,14 +175,64 @@ impl StateStore {
         StateStore {
             decls: Vec::new(),
             hist: Vec::new(),
+            lin: Vec::new(),
+            lin_terms: Vec::new(),
         }
     }
 
     pub(crate) fn declare(&mut self, owner: usize, name: &'static str, abstol: f64) -> StateId {
         let id = StateId(self.decls.len() as u32);
-        self.decls.push(StateDecl { owner, name, abstol });
+        self.decls.push(StateDecl {
+            owner,
+            name,
+            abstol,
+            linear: false,
+        });
         self.hist.push(History::default());
         id
+    }
+
+    /// Declare a state that is the linear combination `Σ cₖ·x(uₖ)` of
+    /// unknowns (terms on the reference node are dropped).
+    pub(crate) fn declare_linear(
+        &mut self,
+        owner: usize,
+        name: &'static str,
+        abstol: f64,
+        terms: &[(crate::matrix::Unknown, f64)],
+    ) -> StateId {
+        let id = self.declare(owner, name, abstol);
+        self.decls[id.0 as usize].linear = true;
+        let start = self.lin_terms.len() as u32;
+        for &(u, c) in terms {
+            if let Some(i) = u.index() {
+                self.lin_terms.push((i as u32, c));
+            }
+        }
+        self.lin.push((id.0, start, self.lin_terms.len() as u32));
+        id
+    }
+
+    /// True when some state is not linear (its owner must reload to
+    /// refresh it).
+    pub(crate) fn general_owners(&self) -> Vec<usize> {
+        let mut v: Vec<usize> = self.decls.iter().filter(|d| !d.linear).map(|d| d.owner).collect();
+        v.dedup();
+        v
+    }
+
+    /// Recompute every linear state (and its derivative by the step's
+    /// formula) from the solution `x`.
+    pub(crate) fn refresh_linear(&mut self, c: &Coeffs, x: &[f64]) {
+        for &(id, a, b) in &self.lin {
+            let q: f64 = self.lin_terms[a as usize..b as usize]
+                .iter()
+                .map(|&(i, k)| k * x[i as usize])
+                .sum();
+            let h = &mut self.hist[id as usize];
+            h.q[0] = q;
+            h.qdot[0] = c.a[0] * q + c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
+        }
     }
 
     /// Number of states.

@@ -154,10 +154,10 @@ impl<W: Write> Sink for CsvSink<W> {
 }
 
 /// Evaluate one probe.
-pub(crate) fn eval(p: &Probe, v: &View<'_>, comps: &[Box<dyn crate::component::Component>]) -> f64 {
+pub(crate) fn eval(p: &Probe, v: &View<'_>, comps: &crate::group::Components) -> f64 {
     match *p {
         Probe::Unknown(u) => v.x(u),
         Probe::Difference(a, b) => v.x(a) - v.x(b),
-        Probe::Quantity { component, quantity } => comps[component].quantity(quantity, v),
+        Probe::Quantity { component, quantity } => comps.get(component).quantity(quantity, v),
     }
 }

@@ -18,6 +18,7 @@
 use crate::component::{Accept, Component, Load, Mode, View};
 use crate::domain::{Nature, Variable};
 use crate::error::SimError;
+use crate::group::Components;
 use crate::integrate::{Coeffs, Method, StateStore};
 use crate::linsolve::{FactorError, LinearSolver, SolverKind};
 use crate::matrix::{Pattern, Unknown};
@@ -257,7 +258,7 @@ struct FactorKey {
 
 /// An elaborated circuit, ready to analyse.
 pub struct Simulator {
-    comps: Vec<Box<dyn Component>>,
+    comps: Components,
     unknowns: Vec<UnknownInfo>,
     pattern: Pattern,
     solver: Box<dyn LinearSolver>,
@@ -273,7 +274,7 @@ pub struct Simulator {
     nonlinear: bool,
     bp_comps: Vec<usize>,
     ev_comps: Vec<usize>,
-    rhs_comps: Vec<usize>,
+    state_owners: Vec<usize>,
     accept_comps: Vec<usize>,
     max_step_comps: Vec<usize>,
     factor_key: Option<FactorKey>,
@@ -294,7 +295,7 @@ pub struct Simulator {
 
 impl Simulator {
     pub(crate) fn new(
-        comps: Vec<Box<dyn Component>>,
+        comps: Components,
         unknowns: Vec<UnknownInfo>,
         pattern: Pattern,
         solver: Box<dyn LinearSolver>,
@@ -320,11 +321,14 @@ impl Simulator {
             .map(|(i, _)| pattern.diag_pos[i])
             .collect();
         let nonlinear = comps.iter().any(|c| !c.is_linear());
-        let bp_comps = (0..comps.len()).filter(|&i| comps[i].has_breakpoints()).collect();
-        let ev_comps = (0..comps.len()).filter(|&i| comps[i].has_events()).collect();
-        let rhs_comps = (0..comps.len()).filter(|&i| comps[i].needs_rhs_load()).collect();
-        let accept_comps = (0..comps.len()).filter(|&i| comps[i].has_accept()).collect();
-        let max_step_comps = (0..comps.len()).filter(|&i| comps[i].has_max_step()).collect();
+        let which = |f: &dyn Fn(&dyn Component) -> bool| -> Vec<usize> {
+            (0..comps.len()).filter(|&i| f(comps.get(i))).collect()
+        };
+        let bp_comps = which(&|c| c.has_breakpoints());
+        let ev_comps = which(&|c| c.has_events());
+        let accept_comps = which(&|c| c.has_accept());
+        let max_step_comps = which(&|c| c.has_max_step());
+        let state_owners = store.general_owners();
         let nnz = pattern.nnz();
         Simulator {
             comps,
@@ -342,7 +346,7 @@ impl Simulator {
             nonlinear,
             bp_comps,
             ev_comps,
-            rhs_comps,
+            state_owners,
             accept_comps,
             max_step_comps,
             factor_key: None,
@@ -393,7 +397,7 @@ impl Simulator {
     }
 
     /// The components.
-    pub fn components(&self) -> &[Box<dyn Component>] {
+    pub fn components(&self) -> &Components {
         &self.comps
     }
 
@@ -503,11 +507,11 @@ impl Simulator {
         let ci = self
             .component_index(comp)
             .ok_or_else(|| format!("unknown component '{comp}'"))?;
-        let qs = self.comps[ci].quantities();
+        let qs = self.comps.get(ci).quantities();
         let k = qs.iter().position(|d| d.name.eq_ignore_ascii_case(q)).ok_or_else(|| {
             format!(
                 "component '{}' has no quantity '{q}' (it has: {})",
-                self.comps[ci].name(),
+                self.comps.get(ci).name(),
                 qs.iter().map(|d| d.name).collect::<Vec<_>>().join(", ")
             )
         })?;
@@ -564,6 +568,7 @@ impl Simulator {
         iteration: usize,
         want_matrix: bool,
         gmin: f64,
+        only: Option<&[usize]>,
     ) -> Result<bool, Fail> {
         if want_matrix {
             self.values.fill(0.0);
@@ -586,14 +591,19 @@ impl Simulator {
             want_matrix,
             noncon: false,
         };
-        if want_matrix {
-            for (i, c) in self.comps.iter_mut().enumerate() {
-                c.load(&mut l).map_err(|e| Fail::Component(i, e.0))?;
+        match only {
+            Some(list) => {
+                for &i in list {
+                    self.comps
+                        .get_mut(i)
+                        .load(&mut l)
+                        .map_err(|e| Fail::Component(i, e.0))?;
+                }
             }
-        } else {
-            for &i in &self.rhs_comps {
-                self.comps[i].load(&mut l).map_err(|e| Fail::Component(i, e.0))?;
-            }
+            None => self
+                .comps
+                .load_all(&mut l, !want_matrix)
+                .map_err(|(i, e)| Fail::Component(i, e.0))?,
         }
         let noncon = l.noncon;
         if want_matrix && gmin > 0.0 {
@@ -636,7 +646,7 @@ impl Simulator {
         let mut worst = (0.0f64, 0usize);
         for iter in 0..max_iter.max(1) {
             let want = self.nonlinear || self.opts.always_refactor || self.factor_key != Some(key);
-            let noncon = self.load_all(mode, coeffs, time, time_prev, source_factor, iter, want, gmin)?;
+            let noncon = self.load_all(mode, coeffs, time, time_prev, source_factor, iter, want, gmin, None)?;
             if want {
                 self.factor_key = None;
                 self.stats.factorizations += 1;
@@ -704,13 +714,19 @@ impl Simulator {
         })
     }
 
-    /// Re-evaluate every state at the converged solution (a load that
-    /// writes no matrix; its right-hand side is discarded).
+    /// Bring every state to the converged solution: linear states are
+    /// recomputed from it directly; in a linear circuit (solved once, so the
+    /// loads saw the previous point) the owners of other states reload
+    /// without matrix, their right-hand side discarded. In a nonlinear
+    /// circuit the last loads saw the last iterate, within tolerance.
     fn refresh(&mut self, mode: Mode, coeffs: Coeffs, time: f64, time_prev: f64, sf: f64) -> Result<(), Fail> {
-        if self.store.is_empty() {
-            return Ok(());
+        self.store.refresh_linear(&coeffs, &self.x);
+        if !self.nonlinear && !self.state_owners.is_empty() {
+            let owners = std::mem::take(&mut self.state_owners);
+            let r = self.load_all(mode, coeffs, time, time_prev, sf, usize::MAX, false, 0.0, Some(&owners));
+            self.state_owners = owners;
+            r?;
         }
-        self.load_all(mode, coeffs, time, time_prev, sf, usize::MAX, false, 0.0)?;
         Ok(())
     }
 
@@ -733,11 +749,11 @@ impl Simulator {
                 time,
                 iterations,
                 unknown: if self.n > 0 { label(worst) } else { "-".into() },
-                component: component.map(|c| self.comps[c].name().to_string()),
+                component: component.map(|c| self.comps.get(c).name().to_string()),
             },
             Fail::Component(c, message) => SimError::Component {
                 time,
-                component: self.comps[c].name().to_string(),
+                component: self.comps.get(c).name().to_string(),
                 message,
             },
         }
@@ -779,8 +795,8 @@ impl Simulator {
             time_prev: 0.0,
             mode: Mode::Dc,
         };
-        for c in self.comps.iter_mut() {
-            changed |= c.settle(&v);
+        for i in 0..self.comps.len() {
+            changed |= self.comps.get_mut(i).settle(&v);
         }
         if changed {
             self.generation += 1;
@@ -856,7 +872,7 @@ impl Simulator {
                 self.x[u.0 as usize] = v;
             }
             self.settle();
-            self.load_all(Mode::InitUic, Coeffs::DC, 0.0, 0.0, 1.0, 0, false, 0.0)
+            self.load_all(Mode::InitUic, Coeffs::DC, 0.0, 0.0, 1.0, 0, false, 0.0, None)
                 .map_err(|f| self.fail_to_error(f, 0.0))?;
         } else {
             self.op()?;
@@ -877,7 +893,7 @@ impl Simulator {
     fn next_breakpoint(&self, t: f64) -> f64 {
         let mut bp = f64::INFINITY;
         for &i in &self.bp_comps {
-            if let Some(b) = self.comps[i].next_breakpoint(t) {
+            if let Some(b) = self.comps.get(i).next_breakpoint(t) {
                 if b > t && b < bp {
                     bp = b;
                 }
@@ -890,7 +906,7 @@ impl Simulator {
         let v = self.view();
         self.max_step_comps
             .iter()
-            .filter_map(|&i| self.comps[i].max_step(&v))
+            .filter_map(|&i| self.comps.get(i).max_step(&v))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -909,7 +925,7 @@ impl Simulator {
         };
         let mut te: Option<f64> = None;
         for &i in &self.ev_comps {
-            if let Some(t) = self.comps[i].event_time(&v) {
+            if let Some(t) = self.comps.get(i).event_time(&v) {
                 let t = t.clamp(t_prev, t_new);
                 te = Some(te.map_or(t, |e: f64| e.min(t)));
             }
@@ -920,7 +936,7 @@ impl Simulator {
     fn energy_now(&self) -> (f64, f64, f64) {
         let v = self.view();
         let (mut s, mut p_in, mut p_d) = (0.0, 0.0, 0.0);
-        for c in &self.comps {
+        for c in self.comps.iter() {
             s += c.stored_energy(&v);
             p_in += c.supplied_power(&v);
             p_d += c.dissipated_power(&v);
@@ -954,7 +970,7 @@ impl Simulator {
                 discontinuity: false,
             };
             for &i in &self.accept_comps {
-                self.comps[i].accept(&mut a);
+                self.comps.get_mut(i).accept(&mut a);
             }
             disc = disc || a.discontinuity;
         }
@@ -1253,7 +1269,7 @@ impl Simulator {
                     .map(|(r, _)| r / self.opts.trtol);
                 {
                     let v = self.view();
-                    for c in &self.comps {
+                    for c in self.comps.iter() {
                         if let Some(r) = c.truncation_error(&v) {
                             ratio = Some(ratio.map_or(r, |x: f64| x.max(r)));
                         }

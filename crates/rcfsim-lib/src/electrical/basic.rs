@@ -115,8 +115,8 @@ impl Component for Resistor {
         let u = self.v(v);
         u * u / self.r
     }
-    fn param(&self, name: &str) -> Option<f64> {
-        (name == "r").then_some(self.r)
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("r", self.r)]
     }
 }
 
@@ -183,9 +183,10 @@ impl Component for Capacitor {
         &TWO_PIN
     }
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.g = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
+        let (a, b) = (s.terminal(0), s.terminal(1));
+        self.g = Some(Conductance::reserve(s, a, b));
         // Charge tolerance: SPICE's chgtol.
-        self.q = Some(s.state("charge", 1e-14));
+        self.q = Some(s.linear_state("charge", 1e-14, &[(a, self.c), (b, -self.c)]));
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -218,8 +219,8 @@ impl Component for Capacitor {
         let q = v.q(self.q.expect("set up"), 0);
         0.5 * q * q / self.c
     }
-    fn param(&self, name: &str) -> Option<f64> {
-        (name == "c").then_some(self.c)
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("c", self.c)]
     }
 }
 
@@ -299,7 +300,7 @@ impl Component for Inductor {
         let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
         self.nodes = (a, b, j);
         self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, j)]);
-        self.flux = Some(s.state("flux", 1e-14));
+        self.flux = Some(s.linear_state("flux", 1e-14, &[(j, self.l)]));
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -336,8 +337,8 @@ impl Component for Inductor {
         let i = v.x(self.nodes.2);
         0.5 * self.l * i * i
     }
-    fn param(&self, name: &str) -> Option<f64> {
-        (name == "l").then_some(self.l)
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("l", self.l)]
     }
 }
 
@@ -406,7 +407,7 @@ impl Component for Coupling {
                 component: self.name.clone(),
                 message: format!("no inductor named '{n}'"),
             })?;
-            match (o.component.type_name(), o.component.param("l")) {
+            match (o.type_name, o.param("l")) {
                 ("inductor", Some(l)) => Ok((o.internals[0], l)),
                 _ => Err(BuildError::Reference {
                     component: self.name.clone(),
@@ -419,7 +420,10 @@ impl Component for Coupling {
         self.m = self.k * (l1 * l2).sqrt();
         self.j = (j1, j2);
         self.slots = Some([s.slot(j1, j2), s.slot(j2, j1)]);
-        self.states = Some([s.state("mutual flux 1", 1e-14), s.state("mutual flux 2", 1e-14)]);
+        self.states = Some([
+            s.linear_state("mutual flux 1", 1e-14, &[(j2, self.m)]),
+            s.linear_state("mutual flux 2", 1e-14, &[(j1, self.m)]),
+        ]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -439,11 +443,7 @@ impl Component for Coupling {
     fn stored_energy(&self, v: &View<'_>) -> f64 {
         self.m * v.x(self.j.0) * v.x(self.j.1)
     }
-    fn param(&self, name: &str) -> Option<f64> {
-        match name {
-            "k" => Some(self.k),
-            "m" => Some(self.m),
-            _ => None,
-        }
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("k", self.k), ("m", self.m)]
     }
 }

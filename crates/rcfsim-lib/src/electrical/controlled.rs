@@ -24,7 +24,7 @@ fn control_branch(s: &Setup<'_>, me: &str, name: &str) -> Result<Unknown, BuildE
         component: me.into(),
         message: format!("no voltage source named '{name}' to sense the current of"),
     })?;
-    if o.component.type_name() != "vsource" || o.internals.is_empty() {
+    if o.type_name != "vsource" || o.internals.is_empty() {
         return Err(BuildError::Reference {
             component: me.into(),
             message: format!("'{name}' is not a voltage source; current control needs one"),
