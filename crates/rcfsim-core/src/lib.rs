@@ -54,6 +54,7 @@ pub mod circuit;
 pub mod component;
 pub mod domain;
 pub mod error;
+pub mod fpenv;
 pub mod group;
 pub mod integrate;
 pub mod linsolve;

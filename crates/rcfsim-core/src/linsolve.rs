@@ -12,7 +12,7 @@
 use crate::matrix::Pattern;
 use dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting as dense_lu;
-use faer::sparse::linalg::lu::{self as sparse_lu, LuSymbolicParams, NumericLu, SymbolicLu};
+use faer::sparse::linalg::lu::{self as sparse_lu, simplicial, LuSymbolicParams, NumericLu, SymbolicLu};
 use faer::sparse::linalg::LuError;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, MatMut, Par};
@@ -67,14 +67,130 @@ pub fn make_solver(kind: SolverKind, n: usize) -> Box<dyn LinearSolver> {
     }
 }
 
+/// Fill ratio `nnz(L+U)/nnz(A)` up to which the simplicial factors are kept
+/// (with rcfsim's own triangular solves); above it faer's supernodal path
+/// serves (dense blocks pay off when the factors fill in).
+pub const SIMPLICIAL_FILL_LIMIT: f64 = 6.0;
+
+enum Numeric {
+    /// Not yet decided (before the first factorisation).
+    Undecided,
+    /// faer's simplicial factors, solved by [`simplicial_solve`].
+    Simplicial {
+        lu: simplicial::SimplicialLu<usize, f64>,
+        row_fwd: Vec<usize>,
+        row_inv: Vec<usize>,
+        /// Reciprocals of U's diagonal: the back substitution is a serial
+        /// chain, and a multiplication has a fraction of a division's latency.
+        inv_diag: Vec<f64>,
+    },
+    /// faer's own numeric LU (supernodal or simplicial as it chooses).
+    Faer(NumericLu<usize, f64>),
+}
+
 /// faer's sparse LU with partial pivoting and a COLAMD column ordering.
-#[derive(Default)]
+///
+/// The first factorisation is simplicial; when its fill stays below
+/// [`SIMPLICIAL_FILL_LIMIT`] (ladders, meshes of moderate size) the factors
+/// are kept and solved by a plain forward and backward substitution over
+/// faer's CSC factors, which for such factors is several times faster than
+/// the generic path. Otherwise faer's own numeric LU (supernodal where it
+/// pays) is used from then on.
 pub struct SparseLu {
     symbolic: Option<SymbolicLu<usize>>,
-    numeric: NumericLu<usize, f64>,
+    numeric: Numeric,
     factor_mem: Option<MemBuffer>,
+    simplicial_mem: Option<MemBuffer>,
     solve_mem: Option<MemBuffer>,
+    work: Vec<f64>,
     factored: bool,
+}
+
+impl Default for SparseLu {
+    fn default() -> Self {
+        SparseLu {
+            symbolic: None,
+            numeric: Numeric::Undecided,
+            factor_mem: None,
+            simplicial_mem: None,
+            solve_mem: None,
+            work: Vec::new(),
+            factored: false,
+        }
+    }
+}
+
+impl SparseLu {
+    /// True when the simplicial path with rcfsim's substitution is in use.
+    pub fn is_simplicial(&self) -> bool {
+        matches!(self.numeric, Numeric::Simplicial { .. })
+    }
+}
+
+fn singular(symbolic: &SymbolicLu<usize>, e: LuError) -> FactorError {
+    match e {
+        LuError::SymbolicSingular { index } => FactorError::Singular {
+            column: symbolic.col_perm().arrays().0.get(index).copied(),
+        },
+        LuError::Generic(_) => FactorError::Backend,
+    }
+}
+
+/// The factors' layout rcfsim's substitution relies on: the unit diagonal
+/// first in every column of L, the pivot last in every column of U.
+/// When it holds, fill `inv_diag` with the reciprocals of U's pivots.
+fn diagonals_in_place(lu: &simplicial::SimplicialLu<usize, f64>, inv_diag: &mut [f64]) -> bool {
+    let (l, u) = (lu.l_factor_unsorted(), lu.u_factor_unsorted());
+    let (lp, li) = (l.col_ptr(), l.row_idx());
+    let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
+    let ok =
+        (0..lu.ncols()).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
+    if ok {
+        for (j, d) in inv_diag.iter_mut().enumerate() {
+            *d = 1.0 / uv[up[j + 1] - 1];
+        }
+    }
+    ok
+}
+
+/// Solve with simplicial factors: `P·A·Q = L·U`, `x = Q·U⁻¹·L⁻¹·P·b`.
+fn simplicial_solve(
+    lu: &simplicial::SimplicialLu<usize, f64>,
+    inv_diag: &[f64],
+    row_fwd: &[usize],
+    col_inv: &[usize],
+    w: &mut [f64],
+    b: &mut [f64],
+) {
+    let n = b.len();
+    for i in 0..n {
+        w[i] = b[row_fwd[i]];
+    }
+    let l = lu.l_factor_unsorted();
+    let (lp, li, lv) = (l.col_ptr(), l.row_idx(), l.val());
+    for j in 0..n {
+        let xj = w[j];
+        if xj != 0.0 {
+            for p in lp[j] + 1..lp[j + 1] {
+                w[li[p]] -= lv[p] * xj;
+            }
+        }
+    }
+    let u = lu.u_factor_unsorted();
+    let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
+    for j in (0..n).rev() {
+        let last = up[j + 1] - 1;
+        let xj = w[j] * inv_diag[j];
+        w[j] = xj;
+        if xj != 0.0 {
+            for p in up[j]..last {
+                w[ui[p]] -= uv[p] * xj;
+            }
+        }
+    }
+    for i in 0..n {
+        b[i] = w[col_inv[i]];
+    }
 }
 
 impl LinearSolver for SparseLu {
@@ -84,41 +200,111 @@ impl LinearSolver for SparseLu {
             sparse_lu::factorize_symbolic_lu(sym, LuSymbolicParams::default()).map_err(|_| FactorError::Backend)?;
         let freq = symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default());
         let sreq = symbolic.solve_in_place_scratch::<f64>(1, Par::Seq);
+        let simp = simplicial::factorize_simplicial_numeric_lu_scratch::<usize, f64>(p.n, p.n);
         self.factor_mem = Some(MemBuffer::try_new(freq).map_err(|_| FactorError::Backend)?);
+        self.simplicial_mem = Some(MemBuffer::try_new(simp).map_err(|_| FactorError::Backend)?);
         self.solve_mem = Some(MemBuffer::try_new(sreq).map_err(|_| FactorError::Backend)?);
+        self.work = vec![0.0; p.n];
         self.symbolic = Some(symbolic);
+        self.numeric = Numeric::Undecided;
         self.factored = false;
         Ok(())
     }
 
     fn factor(&mut self, p: &Pattern, values: &[f64]) -> Result<(), FactorError> {
         let symbolic = self.symbolic.as_ref().expect("analyze before factor");
-        let mem = self.factor_mem.as_mut().expect("analyze before factor");
         let sym = SymbolicSparseColMatRef::new_checked(p.n, p.n, &p.col_ptr, None, &p.row_idx);
         let a = SparseColMatRef::new(sym, &values[..p.nnz()]);
         self.factored = false;
-        let res = symbolic.factorize_numeric_lu(&mut self.numeric, a, Par::Seq, MemStack::new(mem), Default::default());
-        match res {
-            Ok(_) => {
+        if matches!(self.numeric, Numeric::Undecided) {
+            self.numeric = Numeric::Simplicial {
+                lu: simplicial::SimplicialLu::new(),
+                row_fwd: vec![0; p.n],
+                row_inv: vec![0; p.n],
+                inv_diag: vec![0.0; p.n],
+            };
+            let Numeric::Simplicial {
+                lu,
+                row_fwd,
+                row_inv,
+                inv_diag,
+            } = &mut self.numeric
+            else {
+                unreachable!("just set")
+            };
+            let mem = self.simplicial_mem.as_mut().expect("analyzed");
+            simplicial::factorize_simplicial_numeric_lu(
+                row_fwd,
+                row_inv,
+                lu,
+                a,
+                symbolic.col_perm(),
+                MemStack::new(mem),
+            )
+            .map_err(|e| singular(symbolic, e))?;
+            let fill = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64
+                / p.nnz().max(1) as f64;
+            if fill <= SIMPLICIAL_FILL_LIMIT && diagonals_in_place(lu, inv_diag) {
                 self.factored = true;
-                Ok(())
+                return Ok(());
             }
-            Err(LuError::SymbolicSingular { index }) => {
-                let col = symbolic.col_perm().arrays().0.get(index).copied();
-                Err(FactorError::Singular { column: col })
-            }
-            Err(LuError::Generic(_)) => Err(FactorError::Backend),
+            self.numeric = Numeric::Faer(NumericLu::new());
         }
+        match &mut self.numeric {
+            Numeric::Simplicial {
+                lu,
+                row_fwd,
+                row_inv,
+                inv_diag,
+            } => {
+                let mem = self.simplicial_mem.as_mut().expect("analyzed");
+                simplicial::factorize_simplicial_numeric_lu(
+                    row_fwd,
+                    row_inv,
+                    lu,
+                    a,
+                    symbolic.col_perm(),
+                    MemStack::new(mem),
+                )
+                .map_err(|e| singular(symbolic, e))?;
+                if !diagonals_in_place(lu, inv_diag) {
+                    // Pivoting may reorder nothing that matters here, but
+                    // if the layout ever differs, use faer's solve path.
+                    self.numeric = Numeric::Undecided;
+                    return self.factor(p, values);
+                }
+            }
+            Numeric::Faer(numeric) => {
+                let mem = self.factor_mem.as_mut().expect("analyze before factor");
+                symbolic
+                    .factorize_numeric_lu(numeric, a, Par::Seq, MemStack::new(mem), Default::default())
+                    .map_err(|e| singular(symbolic, e))?;
+            }
+            Numeric::Undecided => unreachable!("decided above"),
+        }
+        self.factored = true;
+        Ok(())
     }
 
     fn solve(&mut self, rhs: &mut [f64]) {
         assert!(self.factored, "solve after a successful factor");
         let symbolic = self.symbolic.as_ref().expect("analyzed");
-        let mem = self.solve_mem.as_mut().expect("analyzed");
-        let lu = sparse_lu::LuRef::new_unchecked(symbolic, &self.numeric);
-        let n = rhs.len();
-        let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        lu.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(mem));
+        match &self.numeric {
+            Numeric::Simplicial {
+                lu, row_fwd, inv_diag, ..
+            } => {
+                let col_inv = symbolic.col_perm().arrays().1;
+                simplicial_solve(lu, inv_diag, row_fwd, col_inv, &mut self.work, rhs);
+            }
+            Numeric::Faer(numeric) => {
+                let mem = self.solve_mem.as_mut().expect("analyzed");
+                let lu = sparse_lu::LuRef::new_unchecked(symbolic, numeric);
+                let n = rhs.len();
+                let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
+                lu.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(mem));
+            }
+            Numeric::Undecided => unreachable!("factored"),
+        }
     }
 
     fn name(&self) -> &'static str {

@@ -481,15 +481,21 @@ impl Simulator {
             return self.quantity_column(&c, "i", name);
         }
         if let Some((c, q)) = s.split_once('.') {
-            if self.component_index(c).is_some() {
-                return self.quantity_column(c, q, name);
+            // A named quantity first, then an internal unknown `comp.internal`.
+            let quantity = self
+                .component_index(c)
+                .map(|_| self.quantity_column(c, q, name.clone()));
+            if let Some(Ok(col)) = quantity {
+                return Ok(col);
             }
-            // An internal unknown named component.internal.
             if let Some(i) = self.unknowns.iter().position(|u| u.name == s) {
                 return Ok(Column {
                     name,
                     probe: Probe::Unknown(Unknown(i as u32)),
                 });
+            }
+            if let Some(Err(e)) = quantity {
+                return Err(e);
             }
         }
         if let Some(u) = self.node(&s) {
@@ -715,13 +721,12 @@ impl Simulator {
     }
 
     /// Bring every state to the converged solution: linear states are
-    /// recomputed from it directly; in a linear circuit (solved once, so the
-    /// loads saw the previous point) the owners of other states reload
-    /// without matrix, their right-hand side discarded. In a nonlinear
-    /// circuit the last loads saw the last iterate, within tolerance.
+    /// recomputed from it directly; the owners of other states reload
+    /// without matrix at the solution (their right-hand side is discarded),
+    /// so no state lags behind by one Newton iterate.
     fn refresh(&mut self, mode: Mode, coeffs: Coeffs, time: f64, time_prev: f64, sf: f64) -> Result<(), Fail> {
         self.store.refresh_linear(&coeffs, &self.x);
-        if !self.nonlinear && !self.state_owners.is_empty() {
+        if !self.state_owners.is_empty() {
             let owners = std::mem::take(&mut self.state_owners);
             let r = self.load_all(mode, coeffs, time, time_prev, sf, usize::MAX, false, 0.0, Some(&owners));
             self.state_owners = owners;
@@ -766,6 +771,7 @@ impl Simulator {
     /// gmin stepping, then source stepping. Switches and regions are then
     /// settled on the solution and it is solved again until they agree.
     pub fn op(&mut self) -> Result<(), SimError> {
+        let _fp = crate::fpenv::FlushSubnormals::new();
         self.stats = Stats::default();
         self.time = 0.0;
         self.x.fill(0.0);
@@ -1004,6 +1010,7 @@ impl Simulator {
     /// Run a transient analysis, streaming `cols` at the output times
     /// (every `spec.step` from `spec.start`) to `sink`.
     pub fn tran(&mut self, spec: &TranSpec, cols: &[Column], sink: &mut dyn Sink) -> Result<Stats, SimError> {
+        let _fp = crate::fpenv::FlushSubnormals::new();
         let bad = |m: &str| Err(SimError::Settings(m.to_string()));
         if !(spec.step > 0.0 && spec.step.is_finite()) {
             return bad("TSTEP must be positive");
