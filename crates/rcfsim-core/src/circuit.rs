@@ -30,11 +30,11 @@ pub(crate) struct NodeInfo {
 /// A circuit under construction.
 #[derive(Default)]
 pub struct Circuit {
-    nodes: Vec<NodeInfo>,
+    pub(crate) nodes: Vec<NodeInfo>,
     node_map: HashMap<String, usize>,
-    comps: Components,
+    pub(crate) comps: Components,
     comp_map: HashMap<String, usize>,
-    conns: Vec<Vec<Option<usize>>>,
+    pub(crate) conns: Vec<Vec<Option<usize>>>,
 }
 
 impl Circuit {
@@ -119,6 +119,21 @@ impl Circuit {
             conn.push(Some(idx));
         }
         Ok(conn)
+    }
+
+    /// The components added so far.
+    pub fn components(&self) -> &Components {
+        &self.comps
+    }
+
+    /// Index of a component by name (case-insensitive).
+    pub fn component_index(&self, name: &str) -> Option<usize> {
+        self.comp_map.get(&name.to_ascii_lowercase()).copied()
+    }
+
+    /// Node names in order of first connection.
+    pub fn node_names(&self) -> impl Iterator<Item = &str> {
+        self.nodes.iter().map(|n| n.name.as_str())
     }
 
     /// Number of nodes (not counting the reference).

@@ -61,6 +61,41 @@ pub struct QuantityDecl {
     pub doc: &'static str,
 }
 
+/// How a component connects two of its terminals, for the structural
+/// checks run before a simulation (floating nodes, loops of ideal across
+/// sources, cut-sets of through sources).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BranchKind {
+    /// A finite conductance: a DC path (resistor, diode, switch, damper).
+    Conductive,
+    /// Open at DC, a path in transient (capacitor, heat capacitor).
+    Capacitive,
+    /// A short at DC whose through variable is a state (inductor, spring).
+    Inductive,
+    /// An ideal across source or constraint (voltage source, E, H, ideal gear).
+    AcrossSource,
+    /// An ideal through source (current source, F, G, torque source).
+    ThroughSource,
+}
+
+/// One connection between terminals `a` and `b` (terminal indices).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Branch {
+    /// First terminal.
+    pub a: usize,
+    /// Second terminal.
+    pub b: usize,
+    /// Its kind.
+    pub kind: BranchKind,
+}
+
+impl Branch {
+    /// A branch of `kind` between terminals `a` and `b`.
+    pub const fn new(a: usize, b: usize, kind: BranchKind) -> Self {
+        Branch { a, b, kind }
+    }
+}
+
 /// What analysis a load is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -99,6 +134,15 @@ pub trait Component: Send {
         false
     }
 
+    /// How the terminals are connected, for the structural checks. The
+    /// default joins terminal 0 to every other terminal by a conductive
+    /// branch (connected, no special role); components with sources,
+    /// capacitive or inductive paths, or sensing-only terminals say so.
+    fn topology(&self) -> Vec<Branch> {
+        (1..self.terminals().len())
+            .map(|k| Branch::new(0, k, BranchKind::Conductive))
+            .collect()
+    }
     /// True when `G` depends only on parameters, the step's integration
     /// coefficients and the committed discrete state (not on the iterate
     /// or on time). A circuit of linear components solves each step once.

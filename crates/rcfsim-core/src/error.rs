@@ -60,6 +60,32 @@ pub enum BuildError {
         /// What was expected.
         expected: String,
     },
+    /// A node with no path to the reference node.
+    #[error("floating node '{node}': no path to the reference node 0 except through current sources or sensing inputs (connected to: {connections})")]
+    FloatingNode {
+        /// The node.
+        node: String,
+        /// Its terminal connections, `component.terminal`.
+        connections: String,
+    },
+    /// A loop of ideal across sources.
+    #[error("'{component}' closes a loop of {kind} (among: {candidates})")]
+    SourceLoop {
+        /// The component that closes the loop.
+        component: String,
+        /// What the loop is made of.
+        kind: String,
+        /// The components of that kind, one loop among them.
+        candidates: String,
+    },
+    /// A cut-set of through sources and inductors under UIC.
+    #[error("node '{node}' is cut off from the reference by inductors and current sources only ({components}): with UIC their initial currents must satisfy KCL exactly; drop UIC or connect the node through another element")]
+    CutSet {
+        /// A node of the cut-off group.
+        node: String,
+        /// The components of the cut-set.
+        components: String,
+    },
     /// The symbolic factorisation found the matrix structurally singular.
     #[error("the circuit is structurally singular at {unknown}: {hint}")]
     StructurallySingular {

@@ -50,6 +50,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod circuit;
 pub mod component;
 pub mod domain;

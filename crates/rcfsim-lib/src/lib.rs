@@ -20,24 +20,11 @@
 
 pub mod electrical;
 
+pub mod registry;
+
 use rcfsim_core::param::ComponentInfo;
 
 /// Every built-in component type.
 pub fn catalogue() -> Vec<&'static ComponentInfo> {
-    use electrical::*;
-    vec![
-        &basic::Resistor::INFO,
-        &basic::Capacitor::INFO,
-        &basic::Inductor::INFO,
-        &basic::Coupling::INFO,
-        &sources::VoltageSource::INFO,
-        &sources::CurrentSource::INFO,
-        &controlled::Vcvs::INFO,
-        &controlled::Vccs::INFO,
-        &controlled::Cccs::INFO,
-        &controlled::Ccvs::INFO,
-        &semiconductors::Diode::INFO,
-        &switches::Switch::INFO,
-        &switches::TimeSwitch::INFO,
-    ]
+    registry::entries().iter().map(|e| e.info).collect()
 }

@@ -8,7 +8,7 @@
 //!   `v − a₀L·i = hist` on its own row.
 
 use super::{IV, TWO_PIN};
-use rcfsim_core::component::{InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::integrate::StateId;
@@ -173,6 +173,9 @@ impl Capacitor {
 }
 
 impl Component for Capacitor {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::Capacitive)]
+    }
     fn name(&self) -> &str {
         &self.name
     }
@@ -284,6 +287,9 @@ impl Inductor {
 }
 
 impl Component for Inductor {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::Inductive)]
+    }
     fn name(&self) -> &str {
         &self.name
     }

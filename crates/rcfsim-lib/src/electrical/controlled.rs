@@ -3,11 +3,11 @@
 //! source (SPICE's convention), read from its branch unknown.
 
 use super::{FOUR_PIN, TWO_PIN};
-use rcfsim_core::component::{InternalDecl, Load, Setup, TerminalDecl};
+use rcfsim_core::component::{Branch, BranchKind, InternalDecl, Load, Setup, TerminalDecl};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::param::{ComponentInfo, Default, ParamSpec};
+use rcfsim_core::param::{ComponentInfo, Default, ParamSpec, ParamValues};
 use rcfsim_core::Component;
 
 static BRANCH: [InternalDecl; 1] = [InternalDecl {
@@ -62,6 +62,10 @@ impl Vcvs {
         params: &GAIN,
         quantities: &[],
     };
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("gain")))
+    }
     /// A VCVS.
     pub fn new(name: &str, gain: f64) -> Self {
         Vcvs {
@@ -73,6 +77,9 @@ impl Vcvs {
 }
 
 impl Component for Vcvs {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::AcrossSource)]
+    }
     common!();
     fn terminals(&self) -> &[TerminalDecl] {
         &FOUR_PIN
@@ -125,6 +132,10 @@ impl Vccs {
         params: &GAIN,
         quantities: &[],
     };
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("gain")))
+    }
     /// A VCCS of transconductance `gm`.
     pub fn new(name: &str, gm: f64) -> Self {
         Vccs {
@@ -136,6 +147,9 @@ impl Vccs {
 }
 
 impl Component for Vccs {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::ThroughSource)]
+    }
     common!();
     fn terminals(&self) -> &[TerminalDecl] {
         &FOUR_PIN
@@ -186,6 +200,9 @@ impl Cccs {
 }
 
 impl Component for Cccs {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::ThroughSource)]
+    }
     common!();
     fn terminals(&self) -> &[TerminalDecl] {
         &TWO_PIN
@@ -234,6 +251,9 @@ impl Ccvs {
 }
 
 impl Component for Ccvs {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::AcrossSource)]
+    }
     common!();
     fn terminals(&self) -> &[TerminalDecl] {
         &TWO_PIN

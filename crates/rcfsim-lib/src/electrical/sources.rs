@@ -1,7 +1,7 @@
 //! Independent sources with SPICE waveforms.
 
 use super::{IV, TWO_PIN};
-use rcfsim_core::component::{InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{Branch, BranchKind, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
@@ -312,6 +312,9 @@ impl VoltageSource {
 }
 
 impl Component for VoltageSource {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::AcrossSource)]
+    }
     fn name(&self) -> &str {
         &self.name
     }
@@ -411,6 +414,9 @@ impl CurrentSource {
 }
 
 impl Component for CurrentSource {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::ThroughSource)]
+    }
     fn name(&self) -> &str {
         &self.name
     }

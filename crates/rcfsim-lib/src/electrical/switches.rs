@@ -4,7 +4,7 @@
 //! PSCAD interpolates to the switching instant), then a discontinuity.
 
 use super::{FOUR_PIN, IV, TWO_PIN};
-use rcfsim_core::component::{Accept, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
 use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
@@ -108,6 +108,9 @@ fn iv_quantity(k: usize, u: f64, g: f64) -> f64 {
 }
 
 impl Component for Switch {
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::Conductive)]
+    }
     fn name(&self) -> &str {
         &self.name
     }

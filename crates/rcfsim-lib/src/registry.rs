@@ -1,0 +1,110 @@
+//! The component registry: the extension point between the library and
+//! the netlist. Every built-in type is listed with its [`ComponentInfo`]
+//! (terminals, parameter table, quantities), which feeds the netlist
+//! elaborator, `rcfsim components` and `docs/components.md`. A type that
+//! can be built from its parameter table alone has an `add` constructor and
+//! is usable in a netlist as an `A` element:
+//!
+//! ```text
+//! Aname node1 node2 … type key=value …
+//! ```
+//!
+//! Adding a component to the library and an entry here makes it usable
+//! from netlists with no parser change. SPICE's own letters (`R C L K V I E
+//! G F H D S`) keep their SPICE syntax; the elaborator builds those.
+
+use crate::electrical::*;
+use rcfsim_core::error::BuildError;
+use rcfsim_core::param::{ComponentInfo, ParamValues};
+use rcfsim_core::Circuit;
+
+/// Builds one instance into a circuit: name, node names, resolved
+/// parameters. Returns the component's index.
+pub type AddFn = fn(&mut Circuit, &str, &[&str], &ParamValues) -> Result<usize, BuildError>;
+
+/// One registered component type.
+#[derive(Clone, Copy)]
+pub struct Entry {
+    /// Description (type name, SPICE letter, terminals, parameters, quantities).
+    pub info: &'static ComponentInfo,
+    /// Constructor from the parameter table, for `A` elements (`None` for
+    /// types that need SPICE's own syntax, such as a coupling `K`).
+    pub add: Option<AddFn>,
+}
+
+macro_rules! adder {
+    ($t:ty) => {
+        Some(|c: &mut Circuit, name: &str, nodes: &[&str], p: &ParamValues| c.add(<$t>::from_params(name, p)?, nodes))
+    };
+}
+
+static ENTRIES: [Entry; 13] = [
+    Entry {
+        info: &basic::Resistor::INFO,
+        add: adder!(basic::Resistor),
+    },
+    Entry {
+        info: &basic::Capacitor::INFO,
+        add: adder!(basic::Capacitor),
+    },
+    Entry {
+        info: &basic::Inductor::INFO,
+        add: adder!(basic::Inductor),
+    },
+    Entry {
+        info: &basic::Coupling::INFO,
+        add: None,
+    },
+    Entry {
+        info: &sources::VoltageSource::INFO,
+        add: None,
+    },
+    Entry {
+        info: &sources::CurrentSource::INFO,
+        add: None,
+    },
+    Entry {
+        info: &controlled::Vcvs::INFO,
+        add: adder!(controlled::Vcvs),
+    },
+    Entry {
+        info: &controlled::Vccs::INFO,
+        add: adder!(controlled::Vccs),
+    },
+    Entry {
+        info: &controlled::Cccs::INFO,
+        add: None,
+    },
+    Entry {
+        info: &controlled::Ccvs::INFO,
+        add: None,
+    },
+    Entry {
+        info: &semiconductors::Diode::INFO,
+        add: adder!(semiconductors::Diode),
+    },
+    Entry {
+        info: &switches::Switch::INFO,
+        add: adder!(switches::Switch),
+    },
+    Entry {
+        info: &switches::TimeSwitch::INFO,
+        add: adder!(switches::TimeSwitch),
+    },
+];
+
+/// Every registered type.
+pub fn entries() -> &'static [Entry] {
+    &ENTRIES
+}
+
+/// The type named `name` (case-insensitive).
+pub fn find(name: &str) -> Option<&'static Entry> {
+    ENTRIES.iter().find(|e| e.info.type_name.eq_ignore_ascii_case(name))
+}
+
+/// The type with SPICE letter `letter`.
+pub fn by_letter(letter: char) -> Option<&'static Entry> {
+    let l = letter.to_ascii_uppercase();
+    ENTRIES.iter().find(|e| e.info.letter == Some(l))
+}
