@@ -3,9 +3,9 @@
 //! factorisation reused ("factored once") and redone every step
 //! ("refactored"); and the dense against the sparse LU on small systems.
 //!
-//! The time of one step is measured as the difference of two runs,
-//! `(iters + 2)` steps and `2` steps, so the operating point and the
-//! start-up factorisations cancel.
+//! The time of one step is measured as the difference of two runs of `2m`
+//! and `m` steps, so the operating point and the start-up factorisations
+//! cancel.
 //!
 //! Run: `cargo bench --bench step` (figures in docs/performance.md).
 
@@ -99,10 +99,15 @@ fn run(s: &mut Simulator, cols: &[Column], steps: u64) -> Duration {
     t.elapsed()
 }
 
+/// Time of `iters` steady steps: the difference of runs of `2m` and `m`
+/// steps (`m ≥ 50`, so the operating point and start-up factorisations,
+/// common to both, cancel and their jitter stays small against `m` steps),
+/// scaled to `iters`.
 fn per_step(s: &mut Simulator, cols: &[Column], iters: u64) -> Duration {
-    let long = run(s, cols, iters + 2);
-    let short = run(s, cols, 2);
-    long.saturating_sub(short)
+    let m = iters.max(50);
+    let short = run(s, cols, m);
+    let long = run(s, cols, 2 * m);
+    long.saturating_sub(short).mul_f64(iters as f64 / m as f64)
 }
 
 /// (kind, unknowns, builder).

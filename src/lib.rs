@@ -8,3 +8,7 @@
 
 pub use rcfsim_core as core;
 pub use rcfsim_lib as lib;
+
+pub mod catalogue;
+pub mod output;
+pub mod run;

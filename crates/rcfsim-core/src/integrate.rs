@@ -49,6 +49,20 @@ impl Method {
             Method::Trapezoidal | Method::Gear2 => 2,
         }
     }
+    /// In fixed stepping, the first (backward-Euler) step after a start or
+    /// a discontinuity is this fraction of the nominal step, then the step
+    /// returns to the grid. The trapezoidal rule carries the derivative of
+    /// that step on (`b₁ = −1`), undamped, so an O(h) error of the BE
+    /// derivative would stay in every later step: it is kept small by a
+    /// short first step (as SPICE does). Gear-2 uses values only and
+    /// tolerates no large step ratio (variable-step BDF2 is zero-stable only
+    /// for ratios below 1+√2), so it restarts at the full step.
+    pub fn restart_fraction(self) -> f64 {
+        match self {
+            Method::Trapezoidal => 0.01,
+            Method::BackwardEuler | Method::Gear2 => 1.0,
+        }
+    }
     /// Short name (`be`, `trap`, `gear2`).
     pub fn name(self) -> &'static str {
         match self {

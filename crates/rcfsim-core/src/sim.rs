@@ -1089,7 +1089,7 @@ impl Simulator {
         while t < spec.stop - snap {
             let t_grid = (k_grid as f64 * h_nom).min(spec.stop);
             let t_out = (k_out as f64 * spec.step).min(spec.stop);
-            let bp = self.next_breakpoint(t);
+            let bp = self.next_breakpoint(t + snap);
             let mut target = t_grid.min(t_out);
             let mut at_bp = false;
             if bp <= target + snap {
@@ -1112,6 +1112,12 @@ impl Simulator {
             }
             if cda == 2 {
                 target = t + 0.5 * (target - t);
+                at_bp = false;
+            } else if self.depth == 1 && cda == 0 && target - t > method.restart_fraction() * h_nom * 1.5 {
+                // The first-order step after a start or a discontinuity is
+                // short for the trapezoidal rule (see `Method::restart_fraction`);
+                // the step then returns to the grid.
+                target = t + method.restart_fraction() * h_nom;
                 at_bp = false;
             }
             let mut event_retries = 0;
@@ -1213,7 +1219,7 @@ impl Simulator {
         let mut cda = 0usize;
         let mut last_disc_t = 0.0f64;
         while t < spec.stop - snap {
-            let bp = self.next_breakpoint(t);
+            let bp = self.next_breakpoint(t + snap);
             h = h.min(tmax).min(self.comps_max_step());
             let mut target = (t + h).min(spec.stop);
             let mut at_bp = false;

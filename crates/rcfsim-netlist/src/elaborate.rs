@@ -1,0 +1,1074 @@
+//! Elaboration: a parsed [`Deck`] becomes a [`Circuit`] with its analyses.
+//!
+//! SPICE's own element letters (`R C L K V I E G F H D S X`) keep their
+//! SPICE syntax; every other registered component type is an `A` element,
+//! `Aname node… type key=value…` (see `docs/netlist.md`). Subcircuits are
+//! flattened: inside instance `X1`, element `R1` becomes `X1.R1` and local
+//! node `mid` becomes `x1.mid`; ports map to the instance's nodes, `0`
+//! stays the global reference.
+
+use crate::args::{Arg, Value, ValueKind};
+use crate::deck::{Deck, Element, Model, PrintItem, Statement, Subckt};
+use crate::error::ParseError;
+use crate::scope::Scope;
+use crate::source::{SourceMap, Span};
+use rcfsim_core::check::CheckOptions;
+use rcfsim_core::error::BuildError;
+use rcfsim_core::integrate::Method;
+use rcfsim_core::linsolve::SolverKind;
+use rcfsim_core::param::{suggest, ComponentInfo, ParamValues};
+use rcfsim_core::sim::{Options, Stepping, TranSpec};
+use rcfsim_core::Circuit;
+use rcfsim_lib::electrical::basic::{Capacitor, Coupling, Inductor, Resistor};
+use rcfsim_lib::electrical::controlled::{Cccs, Ccvs, Vccs, Vcvs};
+use rcfsim_lib::electrical::semiconductors::Diode;
+use rcfsim_lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
+use rcfsim_lib::electrical::switches::Switch;
+use rcfsim_lib::registry;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// An error with the place it points at.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DeckError {
+    /// A syntax error.
+    Parse(ParseError),
+    /// A meaning error at a place in the deck.
+    At {
+        /// Where.
+        span: Span,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// An error with no place (a missing top-level file).
+    Plain(String),
+}
+
+impl From<ParseError> for DeckError {
+    fn from(e: ParseError) -> Self {
+        DeckError::Parse(e)
+    }
+}
+
+fn at(span: Span, message: impl Into<String>) -> DeckError {
+    DeckError::At {
+        span,
+        message: message.into(),
+    }
+}
+
+impl DeckError {
+    /// `FILE:LINE:COL: message`, then the line quoted with a caret.
+    pub fn render(&self, map: &SourceMap) -> String {
+        match self {
+            DeckError::Parse(e) => e.render(map),
+            DeckError::Plain(m) => m.clone(),
+            DeckError::At { span, message } => {
+                let mut out = format!("{}: {message}", map.location(*span));
+                if let Some(text) = map.line_at(*span) {
+                    let number = span.line.to_string();
+                    let pad = " ".repeat(number.len());
+                    let caret: String = text
+                        .chars()
+                        .take(span.col.saturating_sub(1))
+                        .map(|c| if c == '\t' { '\t' } else { ' ' })
+                        .collect();
+                    let _ = write!(out, "\n{pad} |\n{number} | {text}\n{pad} | {caret}^");
+                }
+                out
+            }
+        }
+    }
+}
+
+/// The analyses a deck asks for.
+#[derive(Debug, Clone, Default)]
+pub struct Analyses {
+    /// `.op`.
+    pub op: bool,
+    /// `.tran`, with its line.
+    pub tran: Option<(TranSpec, Span)>,
+}
+
+/// An elaborated deck.
+pub struct Elaborated {
+    /// The title line.
+    pub title: String,
+    /// The circuit.
+    pub circuit: Circuit,
+    /// Solver options from `.options`.
+    pub options: Options,
+    /// The analyses.
+    pub analyses: Analyses,
+    /// `.print tran` items, in order.
+    pub prints: Vec<PrintItem>,
+    /// `.ic V(node)=value`.
+    pub ics: Vec<(String, f64, Span)>,
+    /// The element line of every component, by component index.
+    pub comp_spans: Vec<Span>,
+    /// The first line naming each node (lower case).
+    pub node_spans: HashMap<String, Span>,
+    /// Warnings (ignored options and model parameters).
+    pub warnings: Vec<String>,
+}
+
+impl Elaborated {
+    /// Run the structural checks; an error points at the line to blame.
+    pub fn check(&self) -> Result<(), DeckError> {
+        let uic = self.analyses.tran.as_ref().is_some_and(|(t, _)| t.uic);
+        self.circuit.check(CheckOptions { uic }).map_err(|e| self.locate(e))
+    }
+
+    /// Attach a build error to the deck line it concerns.
+    pub fn locate(&self, e: BuildError) -> DeckError {
+        let span = match &e {
+            BuildError::FloatingNode { node, .. } | BuildError::CutSet { node, .. } => {
+                self.node_spans.get(&node.to_ascii_lowercase()).copied()
+            }
+            BuildError::DomainMismatch { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
+            BuildError::SourceLoop { component, .. }
+            | BuildError::Reference { component, .. }
+            | BuildError::BadParameter { component, .. } => self.comp_span(component),
+            BuildError::TerminalCount { component, .. } => self.comp_span(component),
+            BuildError::DuplicateComponent(c) => self.comp_span(c),
+            _ => None,
+        };
+        match span {
+            Some(span) => at(span, e.to_string()),
+            None => DeckError::Plain(e.to_string()),
+        }
+    }
+
+    fn comp_span(&self, name: &str) -> Option<Span> {
+        self.circuit
+            .component_index(name)
+            .and_then(|i| self.comp_spans.get(i).copied())
+    }
+}
+
+/// Parse and elaborate the deck at `path`.
+pub fn load(path: &Path, map: &mut SourceMap) -> Result<Elaborated, DeckError> {
+    let deck = crate::parse_file(path, map)?;
+    elaborate(&deck)
+}
+
+/// Elaborate a parsed deck.
+pub fn elaborate(deck: &Deck) -> Result<Elaborated, DeckError> {
+    let scope = deck.global_scope()?;
+    let mut e = Elab {
+        deck,
+        circuit: Circuit::new(),
+        comp_spans: Vec::new(),
+        node_spans: HashMap::new(),
+        warnings: Vec::new(),
+        models: HashMap::new(),
+        tstep: 1.0,
+        tstop: 1.0,
+        stack: Vec::new(),
+    };
+    // Analyses first: SPICE's waveform defaults depend on TSTEP and TSTOP.
+    let mut analyses = Analyses::default();
+    let mut options = Options::default();
+    let mut prints = Vec::new();
+    let mut ics = Vec::new();
+    let mut stepping = Stepping::Fixed;
+    for st in &deck.statements {
+        match st {
+            Statement::Tran(t) => {
+                if analyses.tran.is_some() {
+                    return Err(at(t.span, "a second .tran: one transient analysis per deck"));
+                }
+                let num = |v: &Value, what: &str| -> Result<f64, DeckError> {
+                    v.eval(&scope).map_err(|err| at(v.span, format!("{what}: {err}")))
+                };
+                let step = num(&t.tstep, "TSTEP")?;
+                let stop = num(&t.tstop, "TSTOP")?;
+                if step.is_nan() || step <= 0.0 {
+                    return Err(at(t.tstep.span, format!("TSTEP = {step}: expected a positive step")));
+                }
+                if stop.is_nan() || stop <= 0.0 {
+                    return Err(at(
+                        t.tstop.span,
+                        format!("TSTOP = {stop}: expected a positive end time"),
+                    ));
+                }
+                if step > stop {
+                    return Err(at(
+                        t.tstep.span,
+                        format!("TSTEP = {step} exceeds TSTOP = {stop}: expected TSTEP ≤ TSTOP"),
+                    ));
+                }
+                let start = match &t.tstart {
+                    Some(v) => num(v, "TSTART")?,
+                    None => 0.0,
+                };
+                if !(0.0..stop).contains(&start) {
+                    return Err(at(t.span, format!("TSTART = {start}: expected 0 ≤ TSTART < TSTOP")));
+                }
+                let max_step = match &t.tmax {
+                    Some(v) => {
+                        let m = num(v, "TMAX")?;
+                        if m.is_nan() || m <= 0.0 {
+                            return Err(at(v.span, format!("TMAX = {m}: expected a positive step")));
+                        }
+                        Some(m)
+                    }
+                    None => None,
+                };
+                e.tstep = step;
+                e.tstop = stop;
+                analyses.tran = Some((
+                    TranSpec {
+                        step,
+                        stop,
+                        start,
+                        max_step,
+                        uic: t.uic,
+                        stepping: Stepping::Fixed,
+                    },
+                    t.span,
+                ));
+            }
+            Statement::Op(_) => analyses.op = true,
+            Statement::Options(o) => {
+                for item in &o.items {
+                    apply_option(&mut options, &mut stepping, item, &scope, &mut e.warnings)?;
+                }
+            }
+            Statement::Print(p) => {
+                if p.analysis.eq_ignore_ascii_case("tran") {
+                    prints.extend(p.items.iter().cloned());
+                } else {
+                    e.warnings.push(format!(
+                        "{}:{}: .print {} ignored: only transient results are written",
+                        "deck", p.span.line, p.analysis
+                    ));
+                }
+            }
+            Statement::Ic(ic) => {
+                for en in &ic.entries {
+                    let v = en
+                        .value
+                        .eval(&scope)
+                        .map_err(|err| at(en.value.span, format!("initial condition: {err}")))?;
+                    ics.push((en.node.clone(), v, en.node_span));
+                }
+            }
+            Statement::Model(m) => {
+                e.models.insert(m.name.to_ascii_lowercase(), m);
+            }
+            _ => {}
+        }
+    }
+    if let Some((t, _)) = analyses.tran.as_mut() {
+        t.stepping = stepping;
+    }
+    // Models inside subcircuits are visible everywhere too.
+    for s in deck.subckts() {
+        collect_models(&s.body, &mut e.models);
+    }
+    e.statements(&deck.statements, &scope, "", &HashMap::new())?;
+    Ok(Elaborated {
+        title: deck.title.clone(),
+        circuit: e.circuit,
+        options,
+        analyses,
+        prints,
+        ics,
+        comp_spans: e.comp_spans,
+        node_spans: e.node_spans,
+        warnings: e.warnings,
+    })
+}
+
+fn collect_models<'a>(body: &'a [Statement], models: &mut HashMap<String, &'a Model>) {
+    for st in body {
+        match st {
+            Statement::Model(m) => {
+                models.insert(m.name.to_ascii_lowercase(), m);
+            }
+            Statement::Subckt(s) => collect_models(&s.body, models),
+            _ => {}
+        }
+    }
+}
+
+/// SPICE options that rcfsim accepts and ignores (they concern output
+/// formatting or accounting in SPICE).
+const IGNORED_OPTIONS: [&str; 12] = [
+    "noacct", "acct", "nopage", "post", "numdgt", "list", "node", "opts", "temp", "tnom", "nomod", "chgtol",
+];
+
+fn apply_option(
+    o: &mut Options,
+    stepping: &mut Stepping,
+    item: &crate::deck::OptionItem,
+    scope: &Scope<'_>,
+    warnings: &mut Vec<String>,
+) -> Result<(), DeckError> {
+    let name = item.name.to_ascii_lowercase();
+    let word = || item.value.as_ref().map(|v| v.lower());
+    let num = || -> Result<f64, DeckError> {
+        let v = item
+            .value
+            .as_ref()
+            .ok_or_else(|| at(item.span, format!("option '{name}' needs a value: {name}=…")))?;
+        v.eval(scope)
+            .map_err(|err| at(v.span, format!("option '{name}': {err}")))
+    };
+    let positive = |x: f64| -> Result<f64, DeckError> {
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(at(
+                item.span,
+                format!("option '{name}' = {x}: expected a positive value"),
+            ))
+        }
+    };
+    match name.as_str() {
+        "method" => {
+            o.method = match word().as_deref() {
+                Some("trap") | Some("trapezoidal") => Method::Trapezoidal,
+                Some("gear") | Some("gear2") | Some("bdf2") => {
+                    if o.method == Method::BackwardEuler {
+                        Method::BackwardEuler
+                    } else {
+                        Method::Gear2
+                    }
+                }
+                Some("be") | Some("euler") => Method::BackwardEuler,
+                other => {
+                    return Err(at(
+                        item.span,
+                        format!("method={}: expected trap, gear or be", other.unwrap_or("")),
+                    ))
+                }
+            }
+        }
+        "maxord" => match num()? as i64 {
+            1 => o.method = Method::BackwardEuler,
+            2 => {}
+            k => {
+                return Err(at(
+                    item.span,
+                    format!("maxord={k}: rcfsim's Gear method has order 1 or 2"),
+                ))
+            }
+        },
+        "stepping" => {
+            *stepping = match word().as_deref() {
+                Some("fixed") => Stepping::Fixed,
+                Some("adaptive") => Stepping::Adaptive,
+                other => {
+                    return Err(at(
+                        item.span,
+                        format!("stepping={}: expected fixed or adaptive", other.unwrap_or("")),
+                    ))
+                }
+            }
+        }
+        "reltol" => o.reltol = positive(num()?)?,
+        "abstol" => o.abstol = Some(positive(num()?)?),
+        "vntol" => o.vntol = Some(positive(num()?)?),
+        "gmin" => o.gmin = positive(num()?)?,
+        "itl1" => o.itl_dc = positive(num()?)? as usize,
+        "itl4" => o.itl_tran = positive(num()?)? as usize,
+        "trtol" => o.trtol = positive(num()?)?,
+        "damping" => o.damping = item.value.is_none() || num()? != 0.0,
+        "solver" => {
+            o.solver = match word().as_deref() {
+                Some("auto") => SolverKind::Auto,
+                Some("sparse") => SolverKind::Sparse,
+                Some("dense") => SolverKind::Dense,
+                other => {
+                    return Err(at(
+                        item.span,
+                        format!("solver={}: expected auto, sparse or dense", other.unwrap_or("")),
+                    ))
+                }
+            }
+        }
+        n if IGNORED_OPTIONS.contains(&n) => {}
+        _ => warnings.push(format!(
+            "line {}: option '{}' is not known to rcfsim and is ignored",
+            item.span.line, item.name
+        )),
+    }
+    Ok(())
+}
+
+struct Elab<'d> {
+    deck: &'d Deck,
+    circuit: Circuit,
+    comp_spans: Vec<Span>,
+    node_spans: HashMap<String, Span>,
+    warnings: Vec<String>,
+    models: HashMap<String, &'d Model>,
+    tstep: f64,
+    tstop: f64,
+    /// Subcircuits being expanded (recursion check).
+    stack: Vec<String>,
+}
+
+/// How node names map inside a subcircuit instance.
+type NodeMap = HashMap<String, String>;
+
+fn letter_name(c: char) -> &'static str {
+    match c {
+        'B' => "behavioural source",
+        'J' => "JFET",
+        'M' => "MOSFET",
+        'Q' => "bipolar transistor",
+        'T' | 'O' => "transmission line",
+        'U' => "uniform RC line",
+        'W' => "current-controlled switch",
+        'Z' => "MESFET",
+        'P' => "coupled transmission line",
+        'Y' => "transmission line",
+        'N' => "numerical device",
+        _ => "element",
+    }
+}
+
+impl<'d> Elab<'d> {
+    fn statements(
+        &mut self,
+        body: &'d [Statement],
+        scope: &Scope<'_>,
+        prefix: &str,
+        nodes: &NodeMap,
+    ) -> Result<(), DeckError> {
+        for st in body {
+            if let Statement::Element(el) = st {
+                self.element(el, scope, prefix, nodes)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn node(&mut self, name: &str, span: Span, prefix: &str, map: &NodeMap) -> String {
+        let lower = name.to_ascii_lowercase();
+        let full = if rcfsim_core::circuit::is_ground(name) {
+            "0".to_string()
+        } else if let Some(m) = map.get(&lower) {
+            m.clone()
+        } else if prefix.is_empty() {
+            name.to_string()
+        } else {
+            format!("{}.{}", prefix.to_ascii_lowercase(), name)
+        };
+        self.node_spans.entry(full.to_ascii_lowercase()).or_insert(span);
+        full
+    }
+
+    fn add<T: rcfsim_core::Component + 'static>(
+        &mut self,
+        c: T,
+        nodes: &[String],
+        span: Span,
+    ) -> Result<(), DeckError> {
+        let refs: Vec<&str> = nodes.iter().map(String::as_str).collect();
+        let id = self.circuit.add(c, &refs).map_err(|e| at(span, e.to_string()))?;
+        debug_assert_eq!(id, self.comp_spans.len());
+        self.comp_spans.push(span);
+        Ok(())
+    }
+
+    fn eval(&self, v: &Value, scope: &Scope<'_>, what: &str) -> Result<f64, DeckError> {
+        v.eval(scope).map_err(|e| at(v.span, format!("{what}: {e}")))
+    }
+
+    /// Positional words of an element after its name, and everything else.
+    fn split<'a>(&self, el: &'a Element) -> (Vec<&'a Value>, Vec<&'a Arg>) {
+        let mut pos = Vec::new();
+        let mut rest = Vec::new();
+        for a in el.args.iter() {
+            match a {
+                Arg::Value(v) if rest.is_empty() => pos.push(v),
+                other => rest.push(other),
+            }
+        }
+        (pos, rest)
+    }
+
+    fn element(&mut self, el: &'d Element, scope: &Scope<'_>, prefix: &str, nodes: &NodeMap) -> Result<(), DeckError> {
+        let name = if prefix.is_empty() {
+            el.name.clone()
+        } else {
+            format!("{prefix}.{}", el.name)
+        };
+        let letter = el.letter().to_ascii_uppercase();
+        let (pos, rest) = self.split(el);
+        let need = |n: usize, what: &str| -> Result<(), DeckError> {
+            if pos.len() < n {
+                Err(at(el.span, format!("'{}' needs {what}", el.name)))
+            } else {
+                Ok(())
+            }
+        };
+        match letter {
+            'R' | 'C' | 'L' => {
+                need(2, "two nodes")?;
+                let n = [
+                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
+                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                ];
+                let info = match letter {
+                    'R' => &Resistor::INFO,
+                    'C' => &Capacitor::INFO,
+                    _ => &Inductor::INFO,
+                };
+                let main = info.params[0].name;
+                let mut given: Vec<(String, f64)> = Vec::new();
+                if let Some(v) = pos.get(2) {
+                    given.push((main.to_string(), self.eval(v, scope, main)?));
+                }
+                if pos.len() > 3 {
+                    return Err(at(pos[3].span, format!("unexpected '{}': expected key=value after the value", pos[3].text)));
+                }
+                given.extend(self.pairs(&rest, scope, &el.name)?);
+                let p = self.resolve(info, &name, &given, el.span)?;
+                let span = el.span;
+                match letter {
+                    'R' => self.add(Resistor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
+                    'C' => self.add(Capacitor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
+                    _ => self.add(Inductor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
+                }
+            }
+            'K' => {
+                need(3, "two inductor names and a coupling coefficient (K1 L1 L2 0.99)")?;
+                let k = self.eval(pos[2], scope, "coupling coefficient")?;
+                let l1 = self.scoped(prefix, &pos[0].text);
+                let l2 = self.scoped(prefix, &pos[1].text);
+                let c = Coupling::new(&name, &l1, &l2, k).map_err(|e| at(pos[2].span, e.to_string()))?;
+                self.add(c, &[], el.span)
+            }
+            'V' | 'I' => {
+                need(2, "two nodes")?;
+                let n = [
+                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
+                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                ];
+                let wave = self.source_waveform(el, &pos[2..], &rest, scope)?;
+                let span = el.span;
+                if letter == 'V' {
+                    self.add(VoltageSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?, &n, span)
+                } else {
+                    self.add(CurrentSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?, &n, span)
+                }
+            }
+            'E' | 'G' => {
+                need(5, "four nodes and a gain (E1 p n cp cn gain)")?;
+                let n: Vec<String> = (0..4).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                let g = self.eval(pos[4], scope, "gain")?;
+                if letter == 'E' {
+                    self.add(Vcvs::new(&name, g), &n, el.span)
+                } else {
+                    self.add(Vccs::new(&name, g), &n, el.span)
+                }
+            }
+            'F' | 'H' => {
+                need(4, "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)")?;
+                let n: Vec<String> = (0..2).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                let ctl = self.scoped(prefix, &pos[2].text);
+                let g = self.eval(pos[3], scope, "gain")?;
+                if letter == 'F' {
+                    self.add(Cccs::new(&name, &ctl, g), &n, el.span)
+                } else {
+                    self.add(Ccvs::new(&name, &ctl, g), &n, el.span)
+                }
+            }
+            'D' => {
+                need(3, "an anode, a cathode and a model name (D1 a k dmod)")?;
+                let n = [
+                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
+                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                ];
+                let model = self.model(pos[2], "d")?;
+                let given = self.model_params(model, &Diode::INFO, scope, &["cjo", "cj0", "tt", "bv", "ibv", "vj", "m", "eg", "xti", "kf", "af", "fc", "level"])?;
+                let p = self.resolve(&Diode::INFO, &name, &given, model.span)?;
+                let d = Diode::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
+                self.add(d, &n, el.span)
+            }
+            'S' => {
+                need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
+                let n: Vec<String> = (0..4).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                let model = self.model(pos[4], "sw")?;
+                let mut given = self.model_params(model, &Switch::INFO, scope, &[])?;
+                match pos.get(5).map(|v| v.lower()) {
+                    Some(w) if w == "on" => given.push(("on".into(), 1.0)),
+                    Some(w) if w == "off" => given.push(("on".into(), 0.0)),
+                    Some(_) => return Err(at(pos[5].span, format!("unexpected '{}': expected ON or OFF", pos[5].text))),
+                    None => {}
+                }
+                let p = self.resolve(&Switch::INFO, &name, &given, model.span)?;
+                let s = Switch::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
+                self.add(s, &n, el.span)
+            }
+            'X' => self.instance(el, &name, &pos, &rest, scope, prefix, nodes),
+            'A' => self.a_element(el, &name, &pos, &rest, scope, prefix, nodes),
+            other => Err(at(
+                el.span,
+                format!(
+                    "unsupported element '{}': '{other}' is a {} in SPICE, which rcfsim does not model (supported: R C L K V I E G F H D S X, and A for rcfsim's components)",
+                    el.name,
+                    letter_name(other)
+                ),
+            )),
+        }
+    }
+
+    fn scoped(&self, prefix: &str, name: &str) -> String {
+        if prefix.is_empty() {
+            name.to_string()
+        } else {
+            format!("{prefix}.{name}")
+        }
+    }
+
+    fn pairs(&self, rest: &[&Arg], scope: &Scope<'_>, element: &str) -> Result<Vec<(String, f64)>, DeckError> {
+        let mut v = Vec::new();
+        for a in rest {
+            match a {
+                Arg::Pair(p) => v.push((p.key.to_ascii_lowercase(), self.eval(&p.value, scope, &p.key)?)),
+                Arg::Value(x) => {
+                    return Err(at(
+                        x.span,
+                        format!("unexpected '{}' in '{element}': expected key=value", x.text),
+                    ))
+                }
+                Arg::Group(g) => {
+                    return Err(at(
+                        g.span,
+                        format!("unexpected '{}' in '{element}': expected key=value", a.source_text()),
+                    ))
+                }
+            }
+        }
+        Ok(v)
+    }
+
+    fn resolve(
+        &self,
+        info: &'static ComponentInfo,
+        name: &str,
+        given: &[(String, f64)],
+        span: Span,
+    ) -> Result<ParamValues, DeckError> {
+        let g: Vec<(&str, f64)> = given.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        ParamValues::resolve(info.params, name, &g).map_err(|e| at(span, e.to_string()))
+    }
+
+    fn model(&self, v: &Value, ty: &str) -> Result<&'d Model, DeckError> {
+        let m = self.models.get(&v.lower()).copied().ok_or_else(|| {
+            let names = self
+                .models
+                .values()
+                .filter(|m| m.model_type.eq_ignore_ascii_case(ty))
+                .map(|m| m.name.as_str());
+            at(
+                v.span,
+                format!(
+                    "unknown model '{}'{}: expected a .model {} {}(…)",
+                    v.text,
+                    suggest(&v.text, names)
+                        .map(|s| format!(", did you mean '{s}'?"))
+                        .unwrap_or_default(),
+                    v.text,
+                    ty.to_ascii_uppercase()
+                ),
+            )
+        })?;
+        if !m.model_type.eq_ignore_ascii_case(ty) {
+            return Err(at(
+                v.span,
+                format!(
+                    "model '{}' is of type {}, expected {}",
+                    m.name,
+                    m.model_type,
+                    ty.to_ascii_uppercase()
+                ),
+            ));
+        }
+        Ok(m)
+    }
+
+    fn model_params(
+        &self,
+        m: &Model,
+        info: &'static ComponentInfo,
+        scope: &Scope<'_>,
+        ignored: &[&str],
+    ) -> Result<Vec<(String, f64)>, DeckError> {
+        let mut v = Vec::new();
+        for p in &m.params {
+            let key = p.key.to_ascii_lowercase();
+            if ignored.contains(&key.as_str()) && !info.params.iter().any(|s| s.matches(&key)) {
+                continue;
+            }
+            v.push((key, self.eval(&p.value, scope, &p.key)?));
+        }
+        Ok(v)
+    }
+
+    fn source_waveform(
+        &self,
+        el: &Element,
+        pos: &[&Value],
+        rest: &[&Arg],
+        scope: &Scope<'_>,
+    ) -> Result<Waveform, DeckError> {
+        let mut dc: Option<f64> = None;
+        let mut wave: Option<Waveform> = None;
+        let mut i = 0;
+        while i < pos.len() {
+            let v = pos[i];
+            match v.lower().as_str() {
+                "dc" => {
+                    let x = pos.get(i + 1).ok_or_else(|| at(v.span, "DC needs a value"))?;
+                    dc = Some(self.eval(x, scope, "DC value")?);
+                    i += 2;
+                }
+                "ac" => {
+                    // Small-signal settings do not affect a transient.
+                    i += 1;
+                    while i < pos.len() && matches!(pos[i].kind, ValueKind::Number(_) | ValueKind::Expr(_)) {
+                        i += 1;
+                    }
+                }
+                w @ ("pulse" | "sin" | "pwl" | "exp") => {
+                    let args: Vec<&Value> = pos[i + 1..].to_vec();
+                    wave = Some(self.waveform(w, &args, v.span, scope)?);
+                    i = pos.len();
+                }
+                _ if dc.is_none() && i == 0 => {
+                    dc = Some(self.eval(v, scope, "source value")?);
+                    i += 1;
+                }
+                _ => {
+                    return Err(at(
+                        v.span,
+                        format!("unexpected '{}': expected DC value, PULSE, SIN, PWL or EXP", v.text),
+                    ))
+                }
+            }
+        }
+        for a in rest {
+            match a {
+                Arg::Group(g) => {
+                    let kind = g.name.as_deref().unwrap_or("").to_ascii_lowercase();
+                    if !matches!(kind.as_str(), "pulse" | "sin" | "pwl" | "exp") {
+                        return Err(at(
+                            g.span,
+                            format!(
+                                "unknown source function '{}': expected PULSE, SIN, PWL or EXP",
+                                a.source_text()
+                            ),
+                        ));
+                    }
+                    if wave.is_some() {
+                        return Err(at(
+                            g.span,
+                            "a second source function: one of PULSE, SIN, PWL, EXP per source",
+                        ));
+                    }
+                    let vals: Vec<&Value> = g.values().collect();
+                    if g.args.pairs().next().is_some() {
+                        return Err(at(
+                            g.span,
+                            format!("{}(…) takes plain values", kind.to_ascii_uppercase()),
+                        ));
+                    }
+                    wave = Some(self.waveform(&kind, &vals, g.span, scope)?);
+                }
+                Arg::Value(v) if v.is("ac") || matches!(v.kind, ValueKind::Number(_)) => {}
+                Arg::Pair(p) if p.is("dc") => dc = Some(self.eval(&p.value, scope, "DC value")?),
+                other => {
+                    return Err(at(
+                        other.span(),
+                        format!(
+                            "unexpected '{}' in '{}': expected DC value, PULSE, SIN, PWL or EXP",
+                            other.source_text(),
+                            el.name
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(match wave {
+            Some(w) => w,
+            None => Waveform::Dc(dc.unwrap_or(0.0)),
+        })
+    }
+
+    fn waveform(&self, kind: &str, args: &[&Value], span: Span, scope: &Scope<'_>) -> Result<Waveform, DeckError> {
+        let v: Vec<f64> = args
+            .iter()
+            .map(|a| self.eval(a, scope, kind))
+            .collect::<Result<_, _>>()?;
+        let get = |k: usize, d: f64| v.get(k).copied().unwrap_or(d);
+        let (tstep, tstop) = (self.tstep, self.tstop);
+        let too_few = |n: usize, form: &str| -> Result<(), DeckError> {
+            if v.len() < n {
+                Err(at(
+                    span,
+                    format!("{} needs at least {n} values: {form}", kind.to_ascii_uppercase()),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let w = match kind {
+            "pulse" => {
+                too_few(2, "PULSE(V1 V2 [TD TR TF PW PER])")?;
+                let nz = |x: f64, d: f64| if x == 0.0 { d } else { x };
+                Waveform::Pulse {
+                    v1: v[0],
+                    v2: v[1],
+                    td: get(2, 0.0),
+                    tr: nz(get(3, tstep), tstep),
+                    tf: nz(get(4, tstep), tstep),
+                    pw: get(5, tstop),
+                    per: nz(get(6, tstop), tstop),
+                }
+            }
+            "sin" => {
+                too_few(2, "SIN(VO VA [FREQ TD THETA PHASE])")?;
+                Waveform::Sin {
+                    vo: v[0],
+                    va: v[1],
+                    freq: get(2, 1.0 / tstop),
+                    td: get(3, 0.0),
+                    theta: get(4, 0.0),
+                    phase: get(5, 0.0),
+                }
+            }
+            "exp" => {
+                too_few(2, "EXP(V1 V2 [TD1 TAU1 TD2 TAU2])")?;
+                let td1 = get(2, 0.0);
+                Waveform::Exp {
+                    v1: v[0],
+                    v2: v[1],
+                    td1,
+                    tau1: get(3, tstep),
+                    td2: get(4, td1 + tstep),
+                    tau2: get(5, tstep),
+                }
+            }
+            _ => {
+                if v.is_empty() || v.len() % 2 != 0 {
+                    return Err(at(span, "PWL needs (time, value) pairs: PWL(T1 V1 T2 V2 …)"));
+                }
+                Waveform::Pwl(v.chunks(2).map(|c| (c[0], c[1])).collect())
+            }
+        };
+        w.validate().map_err(|m| at(span, m))?;
+        Ok(w)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn instance(
+        &mut self,
+        el: &'d Element,
+        name: &str,
+        pos: &[&Value],
+        rest: &[&Arg],
+        scope: &Scope<'_>,
+        prefix: &str,
+        nodes: &NodeMap,
+    ) -> Result<(), DeckError> {
+        let Some((sub_v, node_vs)) = pos.split_last() else {
+            return Err(at(el.span, format!("'{}' needs nodes and a subcircuit name", el.name)));
+        };
+        let sub: &'d Subckt = self.find_subckt(sub_v)?;
+        if node_vs.len() != sub.ports.len() {
+            return Err(at(
+                el.span,
+                format!(
+                    "'{}' connects {} nodes, but subcircuit '{}' has {} ports ({})",
+                    el.name,
+                    node_vs.len(),
+                    sub.name,
+                    sub.ports.len(),
+                    sub.ports.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(" ")
+                ),
+            ));
+        }
+        if self.stack.iter().any(|s| s.eq_ignore_ascii_case(&sub.name)) {
+            return Err(at(
+                el.span,
+                format!(
+                    "recursive subcircuit: '{}' instantiates itself ({} -> {})",
+                    sub.name,
+                    self.stack.join(" -> "),
+                    sub.name
+                ),
+            ));
+        }
+        let mut map = NodeMap::new();
+        for (port, v) in sub.ports.iter().zip(node_vs) {
+            let actual = self.node(&v.text, v.span, prefix, nodes);
+            map.insert(port.name.to_ascii_lowercase(), actual);
+        }
+        // Parameters: the instance's values (evaluated where it stands),
+        // then the definition's defaults (evaluated inside).
+        let mut child = scope.child();
+        let mut given = Vec::new();
+        for a in rest {
+            match a {
+                Arg::Pair(p) => {
+                    if !sub.params.iter().any(|d| d.name.eq_ignore_ascii_case(&p.key)) {
+                        let names = sub.params.iter().map(|d| d.name.as_str());
+                        return Err(at(
+                            p.span,
+                            format!(
+                                "subcircuit '{}' has no parameter '{}'{}",
+                                sub.name,
+                                p.key,
+                                suggest(&p.key, names)
+                                    .map(|s| format!(", did you mean '{s}'?"))
+                                    .unwrap_or_default()
+                            ),
+                        ));
+                    }
+                    given.push((p.key.to_ascii_lowercase(), self.eval(&p.value, scope, &p.key)?));
+                }
+                other => {
+                    return Err(at(
+                        other.span(),
+                        format!("unexpected '{}': expected name=value", other.source_text()),
+                    ))
+                }
+            }
+        }
+        for (k, v) in &given {
+            child.set(k, *v);
+        }
+        for d in &sub.params {
+            if !given.iter().any(|(k, _)| k.eq_ignore_ascii_case(&d.name)) {
+                let v = d
+                    .expr
+                    .eval(&child)
+                    .map_err(|e| at(d.value_span, format!("parameter '{}': {e}", d.name)))?;
+                child.set(&d.name, v);
+            }
+        }
+        self.stack.push(sub.name.clone());
+        let r = self.statements(&sub.body, &child, name, &map);
+        self.stack.pop();
+        r
+    }
+
+    fn find_subckt(&self, v: &Value) -> Result<&'d Subckt, DeckError> {
+        fn find_in<'a>(body: &'a [Statement], name: &str) -> Option<&'a Subckt> {
+            for st in body {
+                if let Statement::Subckt(s) = st {
+                    if s.name.eq_ignore_ascii_case(name) {
+                        return Some(s);
+                    }
+                    if let Some(x) = find_in(&s.body, name) {
+                        return Some(x);
+                    }
+                }
+            }
+            None
+        }
+        find_in(&self.deck.statements, &v.text).ok_or_else(|| {
+            let names: Vec<&str> = self.deck.subckts().map(|s| s.name.as_str()).collect();
+            at(
+                v.span,
+                format!(
+                    "unknown subcircuit '{}'{}",
+                    v.text,
+                    suggest(&v.text, names)
+                        .map(|s| format!(", did you mean '{s}'?"))
+                        .unwrap_or_default()
+                ),
+            )
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn a_element(
+        &mut self,
+        el: &'d Element,
+        name: &str,
+        pos: &[&Value],
+        rest: &[&Arg],
+        scope: &Scope<'_>,
+        prefix: &str,
+        nodes: &NodeMap,
+    ) -> Result<(), DeckError> {
+        // Nodes, then the type name (or a .model of a registered type).
+        let mut model_params: Vec<(String, f64)> = Vec::new();
+        let mut found = None;
+        for (k, v) in pos.iter().enumerate() {
+            if let Some(e) = registry::find(&v.text) {
+                found = Some((k, e));
+                break;
+            }
+            if let Some(m) = self.models.get(&v.lower()) {
+                if let Some(e) = registry::find(&m.model_type) {
+                    model_params = self.model_params(m, e.info, scope, &[])?;
+                    found = Some((k, e));
+                    break;
+                }
+            }
+        }
+        let Some((k, entry)) = found else {
+            let last = pos.last().map(|v| v.text.as_str()).unwrap_or("");
+            let names = registry::entries().iter().map(|e| e.info.type_name);
+            return Err(at(
+                pos.last().map_or(el.span, |v| v.span),
+                format!(
+                    "'{}': no component type among its words{}; expected Aname node… TYPE key=value… (see `rcfsim components`)",
+                    el.name,
+                    suggest(last, names).map(|s| format!("; did you mean '{s}'?")).unwrap_or_default()
+                ),
+            ));
+        };
+        let info = entry.info;
+        let Some(add) = entry.add else {
+            return Err(at(
+                pos[k].span,
+                format!(
+                    "'{}' is written with its SPICE letter {}, not as an A element",
+                    info.type_name,
+                    info.letter.unwrap_or('?')
+                ),
+            ));
+        };
+        if k != info.terminals.len() {
+            return Err(at(
+                el.span,
+                format!(
+                    "'{}' ({}) has {} terminals ({}), but {} nodes were given",
+                    el.name,
+                    info.type_name,
+                    info.terminals.len(),
+                    info.terminals.iter().map(|t| t.name).collect::<Vec<_>>().join(" "),
+                    k
+                ),
+            ));
+        }
+        if let Some(extra) = pos.get(k + 1) {
+            return Err(at(
+                extra.span,
+                format!("unexpected '{}': expected key=value after the type", extra.text),
+            ));
+        }
+        let n: Vec<String> = pos[..k]
+            .iter()
+            .map(|v| self.node(&v.text, v.span, prefix, nodes))
+            .collect();
+        let mut given = model_params;
+        given.extend(self.pairs(rest, scope, &el.name)?);
+        let p = self.resolve(info, name, &given, el.span)?;
+        let refs: Vec<&str> = n.iter().map(String::as_str).collect();
+        add(&mut self.circuit, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
+        self.comp_spans.push(el.span);
+        Ok(())
+    }
+}

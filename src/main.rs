@@ -1,0 +1,140 @@
+//! The `rcfsim` command line (see `../shared/CONTRACT.md` and `docs/cli.md`).
+
+use clap::{Parser, Subcommand, ValueEnum};
+use rcfsim::output::Format;
+use rcfsim::run::{Failure, Overrides};
+use rcfsim_core::integrate::Method;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "rcfsim",
+    version,
+    about = "Transient simulation of vehicular power systems in resistive companion form"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Backward Euler.
+    Be,
+    /// Trapezoidal.
+    Trap,
+    /// Gear-2 (BDF2).
+    Gear2,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Elaborate DECK and run its analyses (.op, .tran).
+    Run {
+        /// The netlist.
+        deck: PathBuf,
+        /// Results file (default: standard output).
+        #[arg(short = 'o', long = "output")]
+        out: Option<PathBuf>,
+        /// Results format.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: Format,
+        /// Integration method (overrides .options method=).
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Time step (overrides the .tran TSTEP).
+        #[arg(long, value_parser = parse_number)]
+        step: Option<f64>,
+        /// End time (overrides the .tran TSTOP).
+        #[arg(long, value_parser = parse_number)]
+        stop: Option<f64>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Parse, elaborate and check DECK; print a summary.
+    Check {
+        /// The netlist.
+        deck: PathBuf,
+    },
+    /// List the built-in components, or show one in full.
+    Components {
+        /// A type name (`resistor`) or SPICE letter (`R`).
+        name: Option<String>,
+        /// Print the Markdown reference (docs/components.md).
+        #[arg(long)]
+        markdown: bool,
+    },
+}
+
+fn parse_number(s: &str) -> Result<f64, String> {
+    match rcfsim_netlist::parse_number(s) {
+        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Some(v) => Err(format!("{v}: expected a positive time")),
+        None => Err(format!("'{s}': expected a number such as 1e-6, 10u or 5m")),
+    }
+}
+
+fn fail(f: Failure) -> ExitCode {
+    eprintln!("error: {}", f.message());
+    ExitCode::from(f.code())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            deck,
+            out,
+            format,
+            method,
+            step,
+            stop,
+            quiet,
+        } => {
+            let ov = Overrides {
+                method: method.map(|m| match m {
+                    MethodArg::Be => Method::BackwardEuler,
+                    MethodArg::Trap => Method::Trapezoidal,
+                    MethodArg::Gear2 => Method::Gear2,
+                }),
+                step,
+                stop,
+            };
+            match rcfsim::run::run(&deck, out.as_ref(), format, &ov, quiet) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(f) => fail(f),
+            }
+        }
+        Command::Check { deck } => match rcfsim::run::check(&deck) {
+            Ok(s) => {
+                print!("{s}");
+                ExitCode::SUCCESS
+            }
+            Err(f) => fail(f),
+        },
+        Command::Components { name, markdown } => {
+            if markdown {
+                print!("{}", rcfsim::catalogue::markdown());
+                return ExitCode::SUCCESS;
+            }
+            match name {
+                None => print!("{}", rcfsim::catalogue::list()),
+                Some(n) => match rcfsim::catalogue::show(&n) {
+                    Some(s) => print!("{s}"),
+                    None => {
+                        let names = rcfsim_lib::registry::entries().iter().map(|e| e.info.type_name);
+                        let hint = rcfsim_core::param::suggest(&n, names)
+                            .map(|s| format!("; did you mean '{s}'?"))
+                            .unwrap_or_default();
+                        return fail(Failure::Input(format!(
+                            "unknown component '{n}'{hint} (see `rcfsim components`)"
+                        )));
+                    }
+                },
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

@@ -1,0 +1,308 @@
+//! `rcfsim run` and `rcfsim check`: a deck from file to results.
+
+use crate::output::{self, Format, Target};
+use indicatif::{ProgressBar, ProgressStyle};
+use rcfsim_core::error::SimError;
+use rcfsim_core::integrate::Method;
+use rcfsim_core::record::{Column, Sink};
+use rcfsim_core::sim::Simulator;
+use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
+use rcfsim_netlist::SourceMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Why a command failed, with its exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input (exit 2).
+    Input(String),
+    /// The simulation failed (exit 1).
+    Simulation(String),
+}
+
+impl Failure {
+    /// The process exit code.
+    pub fn code(&self) -> u8 {
+        match self {
+            Failure::Input(_) => 2,
+            Failure::Simulation(_) => 1,
+        }
+    }
+    /// The message (without the `error:` prefix).
+    pub fn message(&self) -> &str {
+        match self {
+            Failure::Input(m) | Failure::Simulation(m) => m,
+        }
+    }
+}
+
+/// Overrides of the deck from the command line.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// `--method`.
+    pub method: Option<Method>,
+    /// `--step`.
+    pub step: Option<f64>,
+    /// `--stop`.
+    pub stop: Option<f64>,
+}
+
+fn load(deck: &Path) -> Result<(Elaborated, SourceMap), Failure> {
+    let mut map = SourceMap::new();
+    if !deck.exists() {
+        return Err(Failure::Input(format!("{}: no such file", deck.display())));
+    }
+    let el = elaborate::load(deck, &mut map).map_err(|e| Failure::Input(e.render(&map)))?;
+    el.check().map_err(|e| Failure::Input(e.render(&map)))?;
+    Ok((el, map))
+}
+
+/// A prepared simulation: the simulator and its output columns.
+pub struct Prepared {
+    /// The elaborated deck (title, analyses …).
+    pub deck: Elaborated,
+    /// The simulator.
+    pub sim: Simulator,
+    /// Output columns.
+    pub columns: Vec<Column>,
+    /// The source map, for messages.
+    pub map: SourceMap,
+}
+
+/// Parse, elaborate, check and build a deck.
+pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
+    let (mut el, map) = load(deck)?;
+    for w in &el.warnings {
+        eprintln!("warning: {}: {w}", deck.display());
+    }
+    if let Some(m) = ov.method {
+        el.options.method = m;
+    }
+    if let Some((t, span)) = el.analyses.tran.as_mut() {
+        if let Some(h) = ov.step {
+            t.step = h;
+        }
+        if let Some(s) = ov.stop {
+            t.stop = s;
+        }
+        if t.step > t.stop {
+            let e = DeckError::At {
+                span: *span,
+                message: format!(
+                    "TSTEP = {} exceeds TSTOP = {} (after the command-line overrides)",
+                    t.step, t.stop
+                ),
+            };
+            return Err(Failure::Input(e.render(&map)));
+        }
+    } else if ov.step.is_some() || ov.stop.is_some() {
+        return Err(Failure::Input(format!(
+            "{}: --step/--stop given, but the deck has no .tran analysis",
+            deck.display()
+        )));
+    }
+    let circuit = std::mem::take(&mut el.circuit);
+    let mut sim = circuit
+        .build(el.options.clone())
+        .map_err(|e| Failure::Input(el.locate(e).render(&map)))?;
+    for (node, v, span) in &el.ics {
+        let u = sim.node(node).ok_or_else(|| {
+            Failure::Input(
+                DeckError::At {
+                    span: *span,
+                    message: format!("unknown node '{node}' in .ic"),
+                }
+                .render(&map),
+            )
+        })?;
+        sim.set_ic(u, *v);
+    }
+    let columns = if el.prints.is_empty() {
+        sim.all_node_columns()
+    } else {
+        let mut cols = Vec::new();
+        for p in &el.prints {
+            let mut c = sim.column(&p.text).map_err(|m| {
+                Failure::Input(
+                    DeckError::At {
+                        span: p.span,
+                        message: format!("in .print: {m}"),
+                    }
+                    .render(&map),
+                )
+            })?;
+            c.name = p.column_name();
+            cols.push(c);
+        }
+        cols
+    };
+    Ok(Prepared {
+        deck: el,
+        sim,
+        columns,
+        map,
+    })
+}
+
+/// `rcfsim check`: a one-screen summary.
+pub fn check(deck: &Path) -> Result<String, Failure> {
+    let p = prepare(deck, &Overrides::default())?;
+    let s = p.sim.summary();
+    let mut out = format!("{}: {}\n", deck.display(), p.deck.title);
+    out += "nodes:";
+    for d in rcfsim_core::domain::Domain::ALL {
+        let n = p
+            .sim
+            .unknowns()
+            .iter()
+            .filter(|u| matches!(u.kind, rcfsim_core::sim::UnknownKind::Node(_)) && u.nature.domain == d)
+            .count();
+        if n > 0 {
+            out += &format!(" {n} {d}");
+        }
+    }
+    out += "\n";
+    out += &format!(
+        "components: {}\nunknowns: {}\nnon-zeros: {}\nstates: {}\nlinear: {}\nsolver: {}\n",
+        s.components,
+        s.unknowns,
+        s.nonzeros,
+        s.states,
+        if s.linear { "yes" } else { "no" },
+        s.solver
+    );
+    let a = &p.deck.analyses;
+    if a.op {
+        out += "analysis: .op\n";
+    }
+    if let Some((t, _)) = &a.tran {
+        out += &format!(
+            "analysis: .tran step {:e} s stop {:e} s{} ({:?} stepping, {})\n",
+            t.step,
+            t.stop,
+            if t.uic { " uic" } else { "" },
+            t.stepping,
+            p.deck.options.method
+        );
+    }
+    out += "ok: the deck can run\n";
+    Ok(out)
+}
+
+/// Reports progress on standard error for long runs on a terminal.
+struct Progress<'a> {
+    inner: &'a mut dyn Sink,
+    bar: Option<ProgressBar>,
+    start: Instant,
+    stop: f64,
+    last: Instant,
+}
+
+impl Sink for Progress<'_> {
+    fn begin(&mut self, c: &[Column]) -> Result<(), SimError> {
+        self.inner.begin(c)
+    }
+    fn row(&mut self, t: f64, v: &[f64]) -> Result<(), SimError> {
+        let now = Instant::now();
+        if now.duration_since(self.last) > Duration::from_millis(100) {
+            self.last = now;
+            if self.bar.is_none() && now.duration_since(self.start) > Duration::from_secs(1) {
+                let b = ProgressBar::new(1000);
+                b.set_style(
+                    ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% t = {msg}")
+                        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+                );
+                self.bar = Some(b);
+            }
+            if let Some(b) = &self.bar {
+                b.set_position((t / self.stop * 1000.0) as u64);
+                b.set_message(format!("{t:.4e} s"));
+            }
+        }
+        self.inner.row(t, v)
+    }
+    fn end(&mut self) -> Result<(), SimError> {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+        self.inner.end()
+    }
+}
+
+/// `rcfsim run`.
+pub fn run(deck: &Path, out: Option<&PathBuf>, format: Format, ov: &Overrides, quiet: bool) -> Result<(), Failure> {
+    let mut p = prepare(deck, ov)?;
+    let target = Target::open(out.map(|p| p.as_path())).map_err(|e| {
+        Failure::Input(format!(
+            "{}: cannot write: {e}",
+            out.map_or("-".into(), |p| p.display().to_string())
+        ))
+    })?;
+    let result = {
+        let writer = target
+            .writer()
+            .map_err(|e| Failure::Input(format!("cannot write results: {e}")))?;
+        let mut sink = output::sink(format, writer);
+        sink.set_meta("title", serde_json::json!(p.deck.title));
+        sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
+        let r = simulate(&mut p, &mut *sink, quiet);
+        if let Ok(stats) = &r {
+            for (k, v) in stats {
+                sink.set_meta(k, v.clone());
+            }
+        }
+        r.and_then(|_| sink.end().map_err(|e| Failure::Simulation(e.to_string())))
+    };
+    match result {
+        Ok(()) => target
+            .commit()
+            .map_err(|e| Failure::Input(format!("cannot write results: {e}"))),
+        Err(e) => Err(e), // the temporary is removed when dropped
+    }
+}
+
+type Meta = Vec<(&'static str, serde_json::Value)>;
+
+fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> Result<Meta, Failure> {
+    let sim_err = |e: SimError| Failure::Simulation(e.to_string());
+    if let Some((spec, _)) = p.deck.analyses.tran.clone() {
+        let show = !quiet && std::io::stderr().is_terminal();
+        let mut prog = Progress {
+            inner: sink.as_sink(),
+            bar: None,
+            start: Instant::now(),
+            stop: spec.stop,
+            last: Instant::now(),
+        };
+        let inner: &mut dyn Sink = if show { &mut prog } else { prog.inner };
+        let st = p.sim.tran(&spec, &p.columns, inner).map_err(sim_err)?;
+        Ok(vec![
+            ("analysis", serde_json::json!("tran")),
+            ("method", serde_json::json!(p.deck.options.method.name())),
+            ("accepted_steps", serde_json::json!(st.accepted)),
+            (
+                "rejected_steps",
+                serde_json::json!(st.rejected_lte + st.rejected_newton + st.rejected_event),
+            ),
+            ("newton_iterations", serde_json::json!(st.newton_iterations)),
+            ("factorizations", serde_json::json!(st.factorizations)),
+        ])
+    } else if p.deck.analyses.op {
+        p.sim.op().map_err(sim_err)?;
+        let s = sink.as_sink();
+        s.begin(&p.columns).map_err(sim_err)?;
+        let vals: Vec<f64> = p.columns.iter().map(|c| p.sim.probe(c)).collect();
+        s.row(0.0, &vals).map_err(sim_err)?;
+        Ok(vec![("analysis", serde_json::json!("op"))])
+    } else {
+        Err(Failure::Input(format!(
+            "{}: the deck has no analysis: add .tran TSTEP TSTOP or .op",
+            p.map
+                .iter()
+                .next()
+                .map(|(_, f)| f.path.display().to_string())
+                .unwrap_or_default()
+        )))
+    }
+}
