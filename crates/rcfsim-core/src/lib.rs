@@ -64,6 +64,7 @@ pub mod param;
 pub mod record;
 pub mod sim;
 pub mod stamp;
+pub mod table;
 
 pub use circuit::Circuit;
 pub use component::Component;

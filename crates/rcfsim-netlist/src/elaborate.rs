@@ -150,14 +150,17 @@ impl Elaborated {
 /// Parse and elaborate the deck at `path`.
 pub fn load(path: &Path, map: &mut SourceMap) -> Result<Elaborated, DeckError> {
     let deck = crate::parse_file(path, map)?;
-    elaborate(&deck)
+    elaborate(&deck, map)
 }
 
 /// Elaborate a parsed deck.
-pub fn elaborate(deck: &Deck) -> Result<Elaborated, DeckError> {
+///
+/// `map` locates data files relative to the deck line that names them.
+pub fn elaborate(deck: &Deck, map: &SourceMap) -> Result<Elaborated, DeckError> {
     let scope = deck.global_scope()?;
     let mut e = Elab {
         deck,
+        map,
         circuit: Circuit::new(),
         comp_spans: Vec::new(),
         node_spans: HashMap::new(),
@@ -401,6 +404,7 @@ fn apply_option(
 
 struct Elab<'d> {
     deck: &'d Deck,
+    map: &'d SourceMap,
     circuit: Circuit,
     comp_spans: Vec<Span>,
     node_spans: HashMap<String, Span>,
@@ -775,10 +779,17 @@ impl<'d> Elab<'d> {
                         ));
                     }
                     let vals: Vec<&Value> = g.values().collect();
-                    if g.args.pairs().next().is_some() {
+                    if kind == "pwl" && g.args.pair("file").is_some() {
+                        wave = Some(self.pwl_file(g)?);
+                        continue;
+                    }
+                    if let Some(p) = g.args.pairs().next() {
                         return Err(at(
-                            g.span,
-                            format!("{}(…) takes plain values", kind.to_ascii_uppercase()),
+                            p.span,
+                            format!(
+                                "{}(…) takes plain values (PWL also file=\"data.csv\" [x=COLUMN y=COLUMN])",
+                                kind.to_ascii_uppercase()
+                            ),
                         ));
                     }
                     wave = Some(self.waveform(&kind, &vals, g.span, scope)?);
@@ -865,6 +876,50 @@ impl<'d> Elab<'d> {
             }
         };
         w.validate().map_err(|m| at(span, m))?;
+        Ok(w)
+    }
+
+    /// A data file named on line `span`, relative to that line's file.
+    fn data_path(&self, name: &str, span: Span) -> std::path::PathBuf {
+        let p = Path::new(name);
+        if p.is_absolute() {
+            return p.to_path_buf();
+        }
+        let dir = self
+            .map
+            .path(span.file)
+            .and_then(Path::parent)
+            .unwrap_or(Path::new("."));
+        dir.join(p)
+    }
+
+    /// `PWL(file="cycle.csv" [x=time_column y=value_column])`.
+    fn pwl_file(&self, g: &crate::args::Group) -> Result<Waveform, DeckError> {
+        let mut file = None;
+        let (mut xcol, mut ycol) = (None, None);
+        for p in g.args.pairs() {
+            match p.key.to_ascii_lowercase().as_str() {
+                "file" => file = Some(p.value.text.clone()),
+                "x" => xcol = Some(p.value.text.clone()),
+                "y" => ycol = Some(p.value.text.clone()),
+                other => {
+                    return Err(at(
+                        p.span,
+                        format!("PWL(file=…) takes file=, x= and y=, not '{other}='"),
+                    ))
+                }
+            }
+        }
+        if let Some(v) = g.values().next() {
+            return Err(at(v.span, "PWL(file=…) takes no (time, value) pairs besides the file"));
+        }
+        let path = self.data_path(&file.unwrap_or_default(), g.span);
+        let data = rcfsim_core::table::CsvData::read(&path).map_err(|e| at(g.span, format!("PWL data file {e}")))?;
+        let t = data
+            .table1(xcol.as_deref(), ycol.as_deref())
+            .map_err(|e| at(g.span, format!("PWL data file {e}")))?;
+        let w = Waveform::Pwl(t.x().iter().copied().zip(t.y().iter().copied()).collect());
+        w.validate().map_err(|m| at(g.span, m))?;
         Ok(w)
     }
 

@@ -249,7 +249,7 @@ impl Waveform {
                 None
             }
             Waveform::Sin { td, .. } => (*td > t).then_some(*td),
-            Waveform::Pwl(pts) => pts.iter().map(|p| p.0).find(|&b| b > t),
+            Waveform::Pwl(pts) => pts.get(pts.partition_point(|p| p.0 <= t)).map(|p| p.0),
             Waveform::Exp { td1, td2, .. } => [*td1, *td2].into_iter().filter(|&b| b > t).reduce(f64::min),
         }
     }

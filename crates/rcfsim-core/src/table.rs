@@ -1,0 +1,397 @@
+//! Lookup tables from CSV data files: 1-D curves (an OCV curve, a drive
+//! cycle) and 2-D maps (an efficiency map), linearly interpolated, with
+//! their derivatives for Newton.
+//!
+//! A data file is a CSV with a header line of column names and one row of
+//! numbers per line (the "long" layout of the ADVISOR extracts). A 1-D
+//! table takes an `x` and a `y` column; a 2-D table takes `x`, `y` and `z`
+//! columns whose `(x, y)` pairs must cover a complete grid, in any order.
+//! Axes must be strictly increasing once sorted (no duplicate point).
+//! Errors name the file, the line and what was expected.
+
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A data file could not be used.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+pub struct TableError {
+    /// The file.
+    pub path: PathBuf,
+    /// The line (1-based), when one is to blame.
+    pub line: Option<usize>,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+/// The numbers of a CSV data file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvData {
+    /// The file.
+    pub path: PathBuf,
+    /// Column names (lower case, trimmed).
+    pub headers: Vec<String>,
+    /// Rows of numbers, with their line numbers.
+    pub rows: Vec<(usize, Vec<f64>)>,
+}
+
+impl CsvData {
+    /// Read `path`: a header line, then rows of numbers of the same length.
+    pub fn read(path: &Path) -> Result<Self, TableError> {
+        let err = |line: Option<usize>, message: String| TableError {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut rd = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .from_path(path)
+            .map_err(|e| err(None, format!("cannot read the data file: {}", io_message(&e))))?;
+        let headers: Vec<String> = rd
+            .headers()
+            .map_err(|e| err(Some(1), format!("bad header line: {e}")))?
+            .iter()
+            .map(|h| h.to_ascii_lowercase())
+            .collect();
+        if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+            return Err(err(
+                Some(1),
+                "empty file: expected a header line of column names".into(),
+            ));
+        }
+        let mut rows = Vec::new();
+        for rec in rd.records() {
+            let rec = rec.map_err(|e| err(e.position().map(|p| p.line() as usize), format!("bad CSV: {e}")))?;
+            let line = rec.position().map_or(0, |p| p.line() as usize);
+            if rec.len() != headers.len() {
+                return Err(err(
+                    Some(line),
+                    format!(
+                        "ragged table: this row has {} values, the header {} columns ({})",
+                        rec.len(),
+                        headers.len(),
+                        headers.join(",")
+                    ),
+                ));
+            }
+            let mut v = Vec::with_capacity(rec.len());
+            for (k, f) in rec.iter().enumerate() {
+                let x: f64 = f
+                    .parse()
+                    .map_err(|_| err(Some(line), format!("column '{}': '{f}' is not a number", headers[k])))?;
+                if !x.is_finite() {
+                    return Err(err(Some(line), format!("column '{}': '{f}' is not finite", headers[k])));
+                }
+                v.push(x);
+            }
+            rows.push((line, v));
+        }
+        if rows.is_empty() {
+            return Err(err(None, "no data rows after the header".into()));
+        }
+        Ok(CsvData {
+            path: path.to_path_buf(),
+            headers,
+            rows,
+        })
+    }
+
+    /// Index of column `name` (case-insensitive).
+    pub fn index(&self, name: &str) -> Result<usize, TableError> {
+        self.headers
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case(name))
+            .ok_or_else(|| TableError {
+                path: self.path.clone(),
+                line: Some(1),
+                message: format!(
+                    "no column '{name}'{} (columns: {})",
+                    crate::param::suggest(name, self.headers.iter().map(String::as_str))
+                        .map(|s| format!(", did you mean '{s}'?"))
+                        .unwrap_or_default(),
+                    self.headers.join(", ")
+                ),
+            })
+    }
+
+    /// Column `k` with line numbers.
+    fn col(&self, k: usize) -> Vec<(usize, f64)> {
+        self.rows.iter().map(|(l, r)| (*l, r[k])).collect()
+    }
+
+    /// A 1-D table of column `y` against column `x` (by name, or the first
+    /// two columns for `None`).
+    pub fn table1(&self, x: Option<&str>, y: Option<&str>) -> Result<Table1, TableError> {
+        let kx = x.map_or(Ok(0), |n| self.index(n))?;
+        let ky = match y {
+            Some(n) => self.index(n)?,
+            None if self.headers.len() >= 2 => 1,
+            None => {
+                return Err(TableError {
+                    path: self.path.clone(),
+                    line: Some(1),
+                    message: "a 1-D table needs two columns".into(),
+                })
+            }
+        };
+        let xs = self.col(kx);
+        for w in xs.windows(2) {
+            if w[1].1 <= w[0].1 {
+                return Err(TableError {
+                    path: self.path.clone(),
+                    line: Some(w[1].0),
+                    message: format!(
+                        "non-monotonic axis: column '{}' must increase strictly, but {} follows {}",
+                        self.headers[kx], w[1].1, w[0].1
+                    ),
+                });
+            }
+        }
+        Table1::new(
+            xs.iter().map(|p| p.1).collect(),
+            self.col(ky).iter().map(|p| p.1).collect(),
+        )
+        .map_err(|m| TableError {
+            path: self.path.clone(),
+            line: None,
+            message: m,
+        })
+    }
+
+    /// A 2-D table `z(x, y)` from three columns covering a complete grid.
+    pub fn table2(&self, x: &str, y: &str, z: &str) -> Result<Table2, TableError> {
+        let (kx, ky, kz) = (self.index(x)?, self.index(y)?, self.index(z)?);
+        let axis = |k: usize| -> Vec<f64> {
+            let mut v: Vec<f64> = self.rows.iter().map(|r| r.1[k]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let (gx, gy) = (axis(kx), axis(ky));
+        let (nx, ny) = (gx.len(), gy.len());
+        let mut zs = vec![f64::NAN; nx * ny];
+        for (line, r) in &self.rows {
+            let i = gx.partition_point(|&v| v < r[kx]);
+            let j = gy.partition_point(|&v| v < r[ky]);
+            let cell = &mut zs[j * nx + i];
+            if !cell.is_nan() {
+                return Err(TableError {
+                    path: self.path.clone(),
+                    line: Some(*line),
+                    message: format!("duplicate grid point ({}, {}) = ({}, {})", x, y, r[kx], r[ky]),
+                });
+            }
+            *cell = r[kz];
+        }
+        if let Some(k) = zs.iter().position(|v| v.is_nan()) {
+            return Err(TableError {
+                path: self.path.clone(),
+                line: None,
+                message: format!(
+                    "ragged table: the grid {nx} × {ny} of ({x}, {y}) misses the point ({}, {})",
+                    gx[k % nx],
+                    gy[k / nx]
+                ),
+            });
+        }
+        Table2::new(gx, gy, zs).map_err(|m| TableError {
+            path: self.path.clone(),
+            line: None,
+            message: m,
+        })
+    }
+}
+
+fn io_message(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::Io(io) if io.kind() == std::io::ErrorKind::NotFound => "no such file".into(),
+        csv::ErrorKind::Io(io) => io.to_string(),
+        _ => e.to_string(),
+    }
+}
+
+/// Beyond the axis: hold the end value, or continue the end segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Extrapolation {
+    /// Hold the value at the nearest end.
+    #[default]
+    Clamp,
+    /// Continue the first or last segment linearly.
+    Linear,
+}
+
+/// Locate `x` on a strictly increasing axis: segment `k` (`a[k] ≤ x ≤
+/// a[k+1]`, clamped to the ends) and the fraction within it (outside the
+/// axis, below 0 or above 1).
+fn locate(a: &[f64], x: f64) -> (usize, f64) {
+    let k = a.partition_point(|&v| v <= x).clamp(1, a.len() - 1) - 1;
+    (k, (x - a[k]) / (a[k + 1] - a[k]))
+}
+
+/// `y(x)`, piecewise linear.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table1 {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Behaviour beyond the axis.
+    pub extrapolation: Extrapolation,
+}
+
+impl Table1 {
+    /// A table on a strictly increasing axis `x` with at least two points.
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, String> {
+        if x.len() != y.len() {
+            return Err(format!("{} axis points but {} values", x.len(), y.len()));
+        }
+        if x.len() < 2 {
+            return Err("a table needs at least two points".into());
+        }
+        if x.windows(2).any(|w| w[1] <= w[0]) || x.iter().chain(&y).any(|v| !v.is_finite()) {
+            return Err("non-monotonic axis: values must be finite and the axis strictly increasing".into());
+        }
+        Ok(Table1 {
+            x,
+            y,
+            extrapolation: Extrapolation::Clamp,
+        })
+    }
+    /// The axis.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    /// The values.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// `(y(x), dy/dx)`.
+    pub fn eval(&self, x: f64) -> (f64, f64) {
+        let (k, f) = locate(&self.x, x);
+        let slope = (self.y[k + 1] - self.y[k]) / (self.x[k + 1] - self.x[k]);
+        if self.extrapolation == Extrapolation::Clamp && !(0.0..=1.0).contains(&f) {
+            let end = if f < 0.0 { self.y[0] } else { self.y[self.y.len() - 1] };
+            return (end, 0.0);
+        }
+        (self.y[k] + f * (self.y[k + 1] - self.y[k]), slope)
+    }
+}
+
+/// `z(x, y)`, bilinear on a rectangular grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table2 {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// `z[j·nx + i] = z(x[i], y[j])`.
+    z: Vec<f64>,
+    /// Behaviour beyond the axes.
+    pub extrapolation: Extrapolation,
+}
+
+impl Table2 {
+    /// A map on strictly increasing axes with `z[j·nx + i] = z(x[i], y[j])`.
+    pub fn new(x: Vec<f64>, y: Vec<f64>, z: Vec<f64>) -> Result<Self, String> {
+        if x.len() < 2 || y.len() < 2 {
+            return Err("a 2-D table needs at least two points on each axis".into());
+        }
+        if x.windows(2).any(|w| w[1] <= w[0]) || y.windows(2).any(|w| w[1] <= w[0]) {
+            return Err("non-monotonic axis".into());
+        }
+        if z.len() != x.len() * y.len() || z.iter().any(|v| !v.is_finite()) {
+            return Err(format!("expected {} finite values", x.len() * y.len()));
+        }
+        Ok(Table2 {
+            x,
+            y,
+            z,
+            extrapolation: Extrapolation::Clamp,
+        })
+    }
+    /// `(z, ∂z/∂x, ∂z/∂y)`.
+    pub fn eval(&self, x: f64, y: f64) -> (f64, f64, f64) {
+        let clamp = self.extrapolation == Extrapolation::Clamp;
+        let (i, mut fx) = locate(&self.x, x);
+        let (j, mut fy) = locate(&self.y, y);
+        let (mut gx, mut gy) = (1.0, 1.0);
+        if clamp {
+            if !(0.0..=1.0).contains(&fx) {
+                fx = fx.clamp(0.0, 1.0);
+                gx = 0.0;
+            }
+            if !(0.0..=1.0).contains(&fy) {
+                fy = fy.clamp(0.0, 1.0);
+                gy = 0.0;
+            }
+        }
+        let nx = self.x.len();
+        let z = |i: usize, j: usize| self.z[j * nx + i];
+        let (z00, z10, z01, z11) = (z(i, j), z(i + 1, j), z(i, j + 1), z(i + 1, j + 1));
+        let v = z00 * (1.0 - fx) * (1.0 - fy) + z10 * fx * (1.0 - fy) + z01 * (1.0 - fx) * fy + z11 * fx * fy;
+        let dx = ((z10 - z00) * (1.0 - fy) + (z11 - z01) * fy) / (self.x[i + 1] - self.x[i]) * gx;
+        let dy = ((z01 - z00) * (1.0 - fx) + (z11 - z10) * fx) / (self.y[j + 1] - self.y[j]) * gy;
+        (v, dx, dy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(name: &str, text: &str) -> PathBuf {
+        let p = std::env::temp_dir().join(format!("rcfsim-table-{}-{name}", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn one_d_interpolates_clamps_and_extrapolates() {
+        let mut t = Table1::new(vec![0.0, 1.0, 3.0], vec![0.0, 2.0, 3.0]).unwrap();
+        assert_eq!(t.eval(0.5), (1.0, 2.0));
+        assert_eq!(t.eval(2.0), (2.5, 0.5));
+        assert_eq!(t.eval(-1.0), (0.0, 0.0));
+        assert_eq!(t.eval(5.0), (3.0, 0.0));
+        t.extrapolation = Extrapolation::Linear;
+        assert_eq!(t.eval(5.0), (4.0, 0.5));
+        assert!(Table1::new(vec![0.0, 0.0], vec![1.0, 2.0]).is_err());
+    }
+
+    #[test]
+    fn bilinear_is_exact_on_bilinear_functions() {
+        let (x, y) = (vec![0.0, 1.0, 4.0], vec![-1.0, 2.0]);
+        let f = |x: f64, y: f64| 1.0 + 2.0 * x - 3.0 * y + 0.5 * x * y;
+        let z: Vec<f64> = y.iter().flat_map(|&yy| x.iter().map(move |&xx| f(xx, yy))).collect();
+        let t = Table2::new(x, y, z).unwrap();
+        let (v, dx, dy) = t.eval(2.5, 0.3);
+        assert!((v - f(2.5, 0.3)).abs() < 1e-12);
+        assert!((dx - (2.0 + 0.5 * 0.3)).abs() < 1e-12);
+        assert!((dy - (-3.0 + 0.5 * 2.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn csv_errors_name_file_line_and_problem() {
+        let p = write("ragged.csv", "a,b\n1,2\n3\n");
+        let e = CsvData::read(&p).unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.to_string().contains("ragged table"), "{e}");
+        let p = write("nonmono.csv", "t,v\n0,1\n2,3\n1,4\n");
+        let e = CsvData::read(&p).unwrap().table1(None, None).unwrap_err();
+        assert_eq!(e.line, Some(4));
+        assert!(e.to_string().contains("non-monotonic axis"), "{e}");
+        let e = CsvData::read(Path::new("/nonexistent/x.csv")).unwrap_err();
+        assert!(e.to_string().contains("no such file"), "{e}");
+        let p = write("grid.csv", "x,y,z\n0,0,1\n1,0,2\n0,1,3\n");
+        let e = CsvData::read(&p).unwrap().table2("x", "y", "z").unwrap_err();
+        assert!(e.to_string().contains("misses the point (1, 1)"), "{e}");
+        let p = write("cols.csv", "speed,torque\n0,1\n1,2\n");
+        let e = CsvData::read(&p).unwrap().table1(Some("sped"), None).unwrap_err();
+        assert!(e.to_string().contains("did you mean 'speed'"), "{e}");
+    }
+
+    #[test]
+    fn advisor_long_layout_builds_a_complete_map() {
+        let p = write("map.csv", "speed,torque,eff\n1,10,0.5\n2,10,0.6\n1,20,0.7\n2,20,0.8\n");
+        let t = CsvData::read(&p).unwrap().table2("speed", "torque", "eff").unwrap();
+        assert!((t.eval(1.5, 15.0).0 - 0.65).abs() < 1e-12);
+    }
+}
