@@ -101,8 +101,9 @@ fn main() -> ExitCode {
                 }),
                 step,
                 stop,
+                quiet,
             };
-            match rcfsim::run::run(&deck, out.as_ref(), format, &ov, quiet) {
+            match rcfsim::run::run(&deck, out.as_ref(), format, &ov) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(f) => fail(f),
             }

@@ -46,6 +46,8 @@ pub struct Overrides {
     pub step: Option<f64>,
     /// `--stop`.
     pub stop: Option<f64>,
+    /// `--quiet`: no warnings.
+    pub quiet: bool,
 }
 
 fn load(deck: &Path) -> Result<(Elaborated, SourceMap), Failure> {
@@ -73,8 +75,10 @@ pub struct Prepared {
 /// Parse, elaborate, check and build a deck.
 pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
     let (mut el, map) = load(deck)?;
-    for w in &el.warnings {
-        eprintln!("warning: {}: {w}", deck.display());
+    if !ov.quiet {
+        for w in &el.warnings {
+            eprintln!("warning: {}: {w}", deck.display());
+        }
     }
     if let Some(m) = ov.method {
         el.options.method = m;
@@ -231,7 +235,8 @@ impl Sink for Progress<'_> {
 }
 
 /// `rcfsim run`.
-pub fn run(deck: &Path, out: Option<&PathBuf>, format: Format, ov: &Overrides, quiet: bool) -> Result<(), Failure> {
+pub fn run(deck: &Path, out: Option<&PathBuf>, format: Format, ov: &Overrides) -> Result<(), Failure> {
+    let quiet = ov.quiet;
     let mut p = prepare(deck, ov)?;
     let target = Target::open(out.map(|p| p.as_path())).map_err(|e| {
         Failure::Input(format!(
