@@ -117,7 +117,15 @@ impl Target {
     /// Rename the temporary onto the target (success).
     pub fn commit(self) -> std::io::Result<()> {
         match self {
-            Target::File { tmp, path } => tmp.persist(&path).map(|_| ()).map_err(|e| e.error),
+            Target::File { tmp, path } => {
+                // A results file is an ordinary file (a temporary is 0600).
+                #[cfg(unix)]
+                {
+                    use std::os::unix::fs::PermissionsExt;
+                    tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
+                }
+                tmp.persist(&path).map(|_| ()).map_err(|e| e.error)
+            }
             Target::Stdout => Ok(()),
         }
     }

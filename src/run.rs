@@ -301,13 +301,6 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
         s.row(0.0, &vals).map_err(sim_err)?;
         Ok(vec![("analysis", serde_json::json!("op"))])
     } else {
-        Err(Failure::Input(format!(
-            "{}: the deck has no analysis: add .tran TSTEP TSTOP or .op",
-            p.map
-                .iter()
-                .next()
-                .map(|(_, f)| f.path.display().to_string())
-                .unwrap_or_default()
-        )))
+        unreachable!("Elaborated::check rejects a deck without an analysis")
     }
 }

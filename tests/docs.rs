@@ -15,9 +15,18 @@ fn components_md_is_the_generated_reference() {
 fn every_registered_type_is_in_the_reference() {
     let md = rcfsim::catalogue::markdown();
     for e in rcfsim::lib::registry::entries() {
-        assert!(md.contains(&format!("## `{}`", e.info.type_name)), "{}", e.info.type_name);
+        assert!(
+            md.contains(&format!("## `{}`", e.info.type_name)),
+            "{}",
+            e.info.type_name
+        );
         for p in e.info.params {
-            assert!(md.contains(&format!("| `{}` |", p.name)), "{}.{}", e.info.type_name, p.name);
+            assert!(
+                md.contains(&format!("| `{}` |", p.name)),
+                "{}.{}",
+                e.info.type_name,
+                p.name
+            );
         }
     }
 }

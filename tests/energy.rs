@@ -29,7 +29,8 @@ fn rlc_with_switch_closes_its_energy_balance() {
     c.add(Inductor::new("L1", 1e-3, None).unwrap(), &["a", "b"]).unwrap();
     c.add(Capacitor::new("C1", 1e-6, None).unwrap(), &["b", "0"]).unwrap();
     c.add(Resistor::new("R2", 100.0).unwrap(), &["b", "s"]).unwrap();
-    c.add(TimeSwitch::new("S1", 1.0, 1e6, None, Some(1.5e-4)), &["s", "0"]).unwrap();
+    c.add(TimeSwitch::new("S1", 1.0, 1e6, None, Some(1.5e-4)), &["s", "0"])
+        .unwrap();
     let mut sim = c
         .build(Options {
             energy: true,

@@ -398,6 +398,15 @@ impl<'a> Load<'a> {
     pub fn q(&self, s: StateId, level: usize) -> f64 {
         self.store.q(s, level)
     }
+    /// The history part of state `s`'s derivative this step:
+    /// `q̇ = a₀·q + history`. For a linear state (whose present value the
+    /// core refreshes after the solve) this is all the right-hand side
+    /// needs when the matrix is reused, so such a component may skip
+    /// [`Load::integrate`] then.
+    #[inline]
+    pub fn history(&self, s: StateId) -> f64 {
+        self.store.history(&self.coeffs, s)
+    }
     /// The step's integration coefficients.
     #[inline]
     pub fn coeffs(&self) -> &Coeffs {

@@ -283,6 +283,14 @@ impl StateStore {
         (qdot, c.a[0])
     }
 
+    /// The history part of the step's derivative, `a₁·qₙ + a₂·qₙ₋₁ + b₁·q̇ₙ`,
+    /// so that `q̇ₙ₊₁ = a₀·qₙ₊₁ + history`.
+    #[inline]
+    pub fn history(&self, c: &Coeffs, id: StateId) -> f64 {
+        let h = &self.hist[id.0 as usize];
+        c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1]
+    }
+
     /// Accept the present values: they become level 1; the new level 0
     /// starts as a copy of them.
     pub(crate) fn rotate(&mut self) {

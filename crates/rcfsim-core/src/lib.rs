@@ -60,6 +60,7 @@ pub mod group;
 pub mod integrate;
 pub mod linsolve;
 pub mod matrix;
+pub mod ordering;
 pub mod param;
 pub mod record;
 pub mod sim;

@@ -98,6 +98,10 @@ enum Numeric {
 /// pays) is used from then on.
 pub struct SparseLu {
     symbolic: Option<SymbolicLu<usize>>,
+    /// A nested-dissection column order (forward, inverse), and whether it
+    /// is the one in use instead of COLAMD's.
+    nd: (Vec<usize>, Vec<usize>),
+    use_nd: bool,
     numeric: Numeric,
     factor_mem: Option<MemBuffer>,
     simplicial_mem: Option<MemBuffer>,
@@ -110,6 +114,8 @@ impl Default for SparseLu {
     fn default() -> Self {
         SparseLu {
             symbolic: None,
+            nd: (Vec::new(), Vec::new()),
+            use_nd: false,
             numeric: Numeric::Undecided,
             factor_mem: None,
             simplicial_mem: None,
@@ -121,16 +127,20 @@ impl Default for SparseLu {
 }
 
 impl SparseLu {
+    /// True when the nested-dissection order is in use.
+    pub fn uses_nested_dissection(&self) -> bool {
+        self.use_nd
+    }
     /// True when the simplicial path with rcfsim's substitution is in use.
     pub fn is_simplicial(&self) -> bool {
         matches!(self.numeric, Numeric::Simplicial { .. })
     }
 }
 
-fn singular(symbolic: &SymbolicLu<usize>, e: LuError) -> FactorError {
+fn singular(col_fwd: &[usize], e: LuError) -> FactorError {
     match e {
         LuError::SymbolicSingular { index } => FactorError::Singular {
-            column: symbolic.col_perm().arrays().0.get(index).copied(),
+            column: col_fwd.get(index).copied(),
         },
         LuError::Generic(_) => FactorError::Backend,
     }
@@ -151,6 +161,26 @@ fn diagonals_in_place(lu: &simplicial::SimplicialLu<usize, f64>, inv_diag: &mut 
         }
     }
     ok
+}
+
+/// Estimated cost of one solve with these factors, in units of one
+/// multiply-add: the entries, or the longest chain of dependent columns
+/// times the latency of one link (about 8), whichever bounds it.
+fn solve_cost(lu: &simplicial::SimplicialLu<usize, f64>) -> f64 {
+    let l = lu.l_factor_unsorted();
+    let (lp, li) = (l.col_ptr(), l.row_idx());
+    let n = lu.ncols();
+    let mut depth = vec![0u32; n];
+    let mut longest = 0u32;
+    for j in 0..n {
+        let d = depth[j] + 1;
+        longest = longest.max(d);
+        for &i in &li[lp[j] + 1..lp[j + 1]] {
+            depth[i] = depth[i].max(d);
+        }
+    }
+    let nnz = (l.compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
+    nnz.max(2.0 * 8.0 * longest as f64)
 }
 
 /// Solve with simplicial factors: `P·A·Q = L·U`, `x = Q·U⁻¹·L⁻¹·P·b`.
@@ -205,6 +235,13 @@ impl LinearSolver for SparseLu {
         self.simplicial_mem = Some(MemBuffer::try_new(simp).map_err(|_| FactorError::Backend)?);
         self.solve_mem = Some(MemBuffer::try_new(sreq).map_err(|_| FactorError::Backend)?);
         self.work = vec![0.0; p.n];
+        let fwd = crate::ordering::nested_dissection(p);
+        let mut inv = vec![0; p.n];
+        for (k, &v) in fwd.iter().enumerate() {
+            inv[v] = k;
+        }
+        self.nd = (fwd, inv);
+        self.use_nd = false;
         self.symbolic = Some(symbolic);
         self.numeric = Numeric::Undecided;
         self.factored = false;
@@ -217,38 +254,68 @@ impl LinearSolver for SparseLu {
         let a = SparseColMatRef::new(sym, &values[..p.nnz()]);
         self.factored = false;
         if matches!(self.numeric, Numeric::Undecided) {
-            self.numeric = Numeric::Simplicial {
-                lu: simplicial::SimplicialLu::new(),
-                row_fwd: vec![0; p.n],
-                row_inv: vec![0; p.n],
-                inv_diag: vec![0.0; p.n],
-            };
-            let Numeric::Simplicial {
-                lu,
-                row_fwd,
-                row_inv,
-                inv_diag,
-            } = &mut self.numeric
-            else {
-                unreachable!("just set")
-            };
+            // Simplicial factors in both orders; the shallower nested
+            // dissection wins unless it fills in noticeably more.
             let mem = self.simplicial_mem.as_mut().expect("analyzed");
-            simplicial::factorize_simplicial_numeric_lu(
-                row_fwd,
-                row_inv,
-                lu,
-                a,
-                symbolic.col_perm(),
-                MemStack::new(mem),
-            )
-            .map_err(|e| singular(symbolic, e))?;
-            let fill = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64
-                / p.nnz().max(1) as f64;
-            if fill <= SIMPLICIAL_FILL_LIMIT && diagonals_in_place(lu, inv_diag) {
-                self.factored = true;
-                return Ok(());
+            let mut best: Option<(f64, f64, bool, Numeric)> = None;
+            for use_nd in [false, true] {
+                let mut lu = simplicial::SimplicialLu::new();
+                let (mut row_fwd, mut row_inv) = (vec![0; p.n], vec![0; p.n]);
+                let (cf, ci): (&[usize], &[usize]) = if use_nd {
+                    (&self.nd.0, &self.nd.1)
+                } else {
+                    symbolic.col_perm().arrays()
+                };
+                let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
+                simplicial::factorize_simplicial_numeric_lu(
+                    &mut row_fwd,
+                    &mut row_inv,
+                    &mut lu,
+                    a,
+                    perm,
+                    MemStack::new(mem),
+                )
+                .map_err(|e| singular(cf, e))?;
+                let nnz = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
+                let cost = solve_cost(&lu);
+                let mut inv_diag = vec![0.0; p.n];
+                let ok = diagonals_in_place(&lu, &mut inv_diag);
+                if std::env::var("RCFSIM_DEBUG_LU").is_ok() {
+                    eprintln!("order nd={use_nd}: nnz {nnz} cost {cost} diag-ok {ok}");
+                }
+                if !ok {
+                    continue;
+                }
+                let better = match &best {
+                    None => true,
+                    Some((b, _, _, _)) => cost < *b,
+                };
+                if better {
+                    best = Some((
+                        cost,
+                        nnz,
+                        use_nd,
+                        Numeric::Simplicial {
+                            lu,
+                            row_fwd,
+                            row_inv,
+                            inv_diag,
+                        },
+                    ));
+                }
             }
-            self.numeric = Numeric::Faer(NumericLu::new());
+            match best {
+                Some((_, nnz, use_nd, num)) if nnz / p.nnz().max(1) as f64 <= SIMPLICIAL_FILL_LIMIT => {
+                    self.use_nd = use_nd;
+                    self.numeric = num;
+                    self.factored = true;
+                    return Ok(());
+                }
+                _ => {
+                    self.use_nd = false;
+                    self.numeric = Numeric::Faer(NumericLu::new());
+                }
+            }
         }
         match &mut self.numeric {
             Numeric::Simplicial {
@@ -258,15 +325,14 @@ impl LinearSolver for SparseLu {
                 inv_diag,
             } => {
                 let mem = self.simplicial_mem.as_mut().expect("analyzed");
-                simplicial::factorize_simplicial_numeric_lu(
-                    row_fwd,
-                    row_inv,
-                    lu,
-                    a,
-                    symbolic.col_perm(),
-                    MemStack::new(mem),
-                )
-                .map_err(|e| singular(symbolic, e))?;
+                let (cf, ci): (&[usize], &[usize]) = if self.use_nd {
+                    (&self.nd.0, &self.nd.1)
+                } else {
+                    symbolic.col_perm().arrays()
+                };
+                let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
+                simplicial::factorize_simplicial_numeric_lu(row_fwd, row_inv, lu, a, perm, MemStack::new(mem))
+                    .map_err(|e| singular(cf, e))?;
                 if !diagonals_in_place(lu, inv_diag) {
                     // Pivoting may reorder nothing that matters here, but
                     // if the layout ever differs, use faer's solve path.
@@ -278,7 +344,7 @@ impl LinearSolver for SparseLu {
                 let mem = self.factor_mem.as_mut().expect("analyze before factor");
                 symbolic
                     .factorize_numeric_lu(numeric, a, Par::Seq, MemStack::new(mem), Default::default())
-                    .map_err(|e| singular(symbolic, e))?;
+                    .map_err(|e| singular(symbolic.col_perm().arrays().0, e))?;
             }
             Numeric::Undecided => unreachable!("decided above"),
         }
@@ -293,7 +359,11 @@ impl LinearSolver for SparseLu {
             Numeric::Simplicial {
                 lu, row_fwd, inv_diag, ..
             } => {
-                let col_inv = symbolic.col_perm().arrays().1;
+                let col_inv = if self.use_nd {
+                    &self.nd.1
+                } else {
+                    symbolic.col_perm().arrays().1
+                };
                 simplicial_solve(lu, inv_diag, row_fwd, col_inv, &mut self.work, rhs);
             }
             Numeric::Faer(numeric) => {

@@ -37,7 +37,8 @@ pub trait Sink {
     fn begin(&mut self, columns: &[Column]) -> Result<(), SimError>;
     /// One output row.
     fn row(&mut self, time: f64, values: &[f64]) -> Result<(), SimError>;
-    /// Called once at the end of a successful run.
+    /// Called once by the owner of the sink when the run succeeded
+    /// (flush, close a JSON document).
     fn end(&mut self) -> Result<(), SimError> {
         Ok(())
     }

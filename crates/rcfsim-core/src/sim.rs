@@ -1008,7 +1008,8 @@ impl Simulator {
     }
 
     /// Run a transient analysis, streaming `cols` at the output times
-    /// (every `spec.step` from `spec.start`) to `sink`.
+    /// (every `spec.step` from `spec.start`) to `sink`. The caller ends the
+    /// sink ([`Sink::end`]) once it has added what it wants (run metadata).
     pub fn tran(&mut self, spec: &TranSpec, cols: &[Column], sink: &mut dyn Sink) -> Result<Stats, SimError> {
         let _fp = crate::fpenv::FlushSubnormals::new();
         let bad = |m: &str| Err(SimError::Settings(m.to_string()));
@@ -1053,7 +1054,6 @@ impl Simulator {
             Stepping::Fixed => self.run_fixed(spec, cols, sink)?,
             Stepping::Adaptive => self.run_adaptive(spec, cols, sink)?,
         }
-        sink.end()?;
         Ok(self.stats.clone())
     }
 

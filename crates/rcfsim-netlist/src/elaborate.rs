@@ -107,6 +107,10 @@ pub struct Elaborated {
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
     pub comp_spans: Vec<Span>,
+    /// The element line of every component, by lower-case name.
+    pub comp_lines: HashMap<String, Span>,
+    /// The title line.
+    pub title_span: Span,
     /// The first line naming each node (lower case).
     pub node_spans: HashMap<String, Span>,
     /// Warnings (ignored options and model parameters).
@@ -116,6 +120,12 @@ pub struct Elaborated {
 impl Elaborated {
     /// Run the structural checks; an error points at the line to blame.
     pub fn check(&self) -> Result<(), DeckError> {
+        if !self.analyses.op && self.analyses.tran.is_none() {
+            return Err(at(
+                self.title_span,
+                "the deck has no analysis: expected .tran TSTEP TSTOP or .op",
+            ));
+        }
         let uic = self.analyses.tran.as_ref().is_some_and(|(t, _)| t.uic);
         self.circuit.check(CheckOptions { uic }).map_err(|e| self.locate(e))
     }
@@ -141,9 +151,7 @@ impl Elaborated {
     }
 
     fn comp_span(&self, name: &str) -> Option<Span> {
-        self.circuit
-            .component_index(name)
-            .and_then(|i| self.comp_spans.get(i).copied())
+        self.comp_lines.get(&name.to_ascii_lowercase()).copied()
     }
 }
 
@@ -271,9 +279,20 @@ pub fn elaborate(deck: &Deck, map: &SourceMap) -> Result<Elaborated, DeckError> 
     for s in deck.subckts() {
         collect_models(&s.body, &mut e.models);
     }
+    check_duplicates(&deck.statements)?;
     e.statements(&deck.statements, &scope, "", &HashMap::new())?;
+    let comp_lines = (0..e.circuit.components().len())
+        .map(|i| {
+            (
+                e.circuit.components().get(i).name().to_ascii_lowercase(),
+                e.comp_spans[i],
+            )
+        })
+        .collect();
     Ok(Elaborated {
         title: deck.title.clone(),
+        title_span: deck.title_span,
+        comp_lines,
         circuit: e.circuit,
         options,
         analyses,
@@ -283,6 +302,51 @@ pub fn elaborate(deck: &Deck, map: &SourceMap) -> Result<Elaborated, DeckError> 
         node_spans: e.node_spans,
         warnings: e.warnings,
     })
+}
+
+/// Two `.model`s, or two `.subckt`s in one scope, of one name; a port
+/// named twice.
+fn check_duplicates(body: &[Statement]) -> Result<(), DeckError> {
+    let mut models: HashMap<String, Span> = HashMap::new();
+    let mut subckts: HashMap<String, Span> = HashMap::new();
+    for st in body {
+        match st {
+            Statement::Model(m) => {
+                if let Some(first) = models.insert(m.name.to_ascii_lowercase(), m.span) {
+                    return Err(at(
+                        m.span,
+                        format!(
+                            "model '{}' is defined twice (first at line {}): expected one .model per name",
+                            m.name, first.line
+                        ),
+                    ));
+                }
+            }
+            Statement::Subckt(sc) => {
+                if let Some(first) = subckts.insert(sc.name.to_ascii_lowercase(), sc.span) {
+                    return Err(at(
+                        sc.span,
+                        format!(
+                            "subcircuit '{}' is defined twice (first at line {}): expected one .subckt per name",
+                            sc.name, first.line
+                        ),
+                    ));
+                }
+                let mut ports: HashMap<String, ()> = HashMap::new();
+                for p in &sc.ports {
+                    if ports.insert(p.name.to_ascii_lowercase(), ()).is_some() {
+                        return Err(at(
+                            p.span,
+                            format!("port '{}' of subcircuit '{}' is named twice", p.name, sc.name),
+                        ));
+                    }
+                }
+                check_duplicates(&sc.body)?;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 fn collect_models<'a>(body: &'a [Statement], models: &mut HashMap<String, &'a Model>) {
@@ -319,6 +383,16 @@ fn apply_option(
             .ok_or_else(|| at(item.span, format!("option '{name}' needs a value: {name}=…")))?;
         v.eval(scope)
             .map_err(|err| at(v.span, format!("option '{name}': {err}")))
+    };
+    let count = |x: f64| -> Result<usize, DeckError> {
+        if x >= 1.0 && x.fract() == 0.0 && x < 1e9 {
+            Ok(x as usize)
+        } else {
+            Err(at(
+                item.span,
+                format!("option '{name}' = {x}: expected a whole number of iterations ≥ 1"),
+            ))
+        }
     };
     let positive = |x: f64| -> Result<f64, DeckError> {
         if x > 0.0 {
@@ -376,8 +450,8 @@ fn apply_option(
         "abstol" => o.abstol = Some(positive(num()?)?),
         "vntol" => o.vntol = Some(positive(num()?)?),
         "gmin" => o.gmin = positive(num()?)?,
-        "itl1" => o.itl_dc = positive(num()?)? as usize,
-        "itl4" => o.itl_tran = positive(num()?)? as usize,
+        "itl1" => o.itl_dc = count(num()?)?,
+        "itl4" => o.itl_tran = count(num()?)?,
         "trtol" => o.trtol = positive(num()?)?,
         "damping" => o.damping = item.value.is_none() || num()? != 0.0,
         "solver" => {
@@ -545,7 +619,13 @@ impl<'d> Elab<'d> {
                 need(3, "two inductor names and a coupling coefficient (K1 L1 L2 0.99)")?;
                 let k = self.eval(pos[2], scope, "coupling coefficient")?;
                 let l1 = self.scoped(prefix, &pos[0].text);
-                let l2 = self.scoped(prefix, &pos[1].text);
+                                let l2 = self.scoped(prefix, &pos[1].text);
+                if l1.eq_ignore_ascii_case(&l2) {
+                    return Err(at(
+                        pos[1].span,
+                        format!("'{}' couples inductor '{}' with itself: expected two inductors", el.name, pos[0].text),
+                    ));
+                }
                 let c = Coupling::new(&name, &l1, &l2, k).map_err(|e| at(pos[2].span, e.to_string()))?;
                 self.add(c, &[], el.span)
             }

@@ -143,7 +143,7 @@ pub enum ParseError {
         open_line: usize,
     },
     /// A directive that only makes sense at the top level of the deck.
-    #[error(".{directive} is not allowed inside .subckt {subckt}: expected it outside the subcircuit")]
+    #[error(".{directive} is not allowed inside .subckt {subckt} (opened at line {open_line}): is its .ends missing? expected .{directive} outside the subcircuit")]
     NotInSubckt {
         /// The directive.
         span: Span,
@@ -151,6 +151,8 @@ pub enum ParseError {
         directive: String,
         /// The innermost open subcircuit.
         subckt: String,
+        /// Line of its `.subckt`.
+        open_line: usize,
     },
     /// An included file could not be read.
     #[error("cannot include '{}': {message}", path.display())]

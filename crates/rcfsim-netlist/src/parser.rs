@@ -152,6 +152,7 @@ impl Parser<'_> {
                             span: head.span,
                             directive: name,
                             subckt: sub.name.clone(),
+                            open_line: sub.span.line,
                         });
                     }
                 }

@@ -195,6 +195,13 @@ impl Component for Capacitor {
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let g = self.g.expect("set up");
         let st = self.q.expect("set up");
+        if !l.matrix_wanted() && l.mode() == Mode::Tran {
+            // Linear charge: b = a0·C·v − q̇ = −history, whatever the iterate.
+            let hist = l.history(st);
+            l.add_b(g.a, -hist);
+            l.add_b(g.b, hist);
+            return Ok(());
+        }
         let v = match (l.mode(), self.ic) {
             (Mode::InitUic, Some(ic)) => ic,
             _ => g.across(l),
@@ -312,6 +319,12 @@ impl Component for Inductor {
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = self.slots.expect("set up");
         let (_, _, j) = self.nodes;
+        if !l.matrix_wanted() && l.mode() == Mode::Tran {
+            // Linear flux: the branch row's b = λ̇ − a0·L·i = history.
+            let hist = l.history(self.flux.expect("set up"));
+            l.add_b(j, hist);
+            return Ok(());
+        }
         let i = match (l.mode(), self.ic) {
             (Mode::InitUic, Some(ic)) => ic,
             _ => l.x(j),
