@@ -149,9 +149,11 @@ pub trait Component: Send {
     fn is_linear(&self) -> bool {
         true
     }
-    /// False when `load` adds nothing to `b` and keeps no state, so it can
-    /// be skipped when the factorisation is reused and only `b` is needed
-    /// (a linear resistor).
+    /// False when, with the factorisation reused, `load` would add nothing
+    /// to `b` beyond the history currents of its storage elements
+    /// ([`Setup::linear_storage`]), which the core adds itself: a linear
+    /// resistor, capacitor or inductor. The component is then not called in
+    /// such transient iterations.
     fn needs_rhs_load(&self) -> bool {
         true
     }
@@ -283,6 +285,24 @@ impl<'a> Setup<'a> {
     /// core recomputes it from the solution without calling the component.
     pub fn linear_state(&mut self, name: &'static str, abstol: f64, terms: &[(Unknown, f64)]) -> StateId {
         self.store.declare_linear(self.index, name, abstol, terms)
+    }
+    /// A linear *storage element*: a linear state `q = Σ cₖ·x(uₖ)` whose
+    /// companion history current `q̇ − a₀·q` enters the right-hand side rows
+    /// `b_terms` with their coefficients (a capacitor: `(p, −1), (n, +1)`;
+    /// an inductor: its branch row, `+1`). When the factorisation is reused
+    /// the core adds those currents itself, so a component whose load
+    /// adds nothing else to `b` can say [`Component::needs_rhs_load`] false
+    /// and is not called at all.
+    pub fn linear_storage(
+        &mut self,
+        name: &'static str,
+        abstol: f64,
+        q_terms: &[(Unknown, f64)],
+        b_terms: &[(Unknown, f64)],
+    ) -> StateId {
+        let id = self.store.declare_linear(self.index, name, abstol, q_terms);
+        self.store.make_storage(id, b_terms);
+        id
     }
     /// Another component by name (case-insensitive).
     pub fn component(&self, name: &str) -> Option<OtherComponent<'a>> {

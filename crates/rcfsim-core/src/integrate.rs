@@ -180,6 +180,10 @@ pub struct StateStore {
     hist: Vec<History>,
     /// Linear states: (state, first term, end of terms).
     lin: Vec<(u32, u32, u32)>,
+    /// Linear storage elements: (state, first b term, end of b terms).
+    storage: Vec<(u32, u32, u32)>,
+    /// Right-hand-side incidence of storage histories: (row, coefficient).
+    storage_terms: Vec<(u32, f64)>,
     /// Terms of linear states: (unknown index, coefficient).
     lin_terms: Vec<(u32, f64)>,
 }
@@ -191,6 +195,8 @@ impl StateStore {
             hist: Vec::new(),
             lin: Vec::new(),
             lin_terms: Vec::new(),
+            storage: Vec::new(),
+            storage_terms: Vec::new(),
         }
     }
 
@@ -225,6 +231,31 @@ impl StateStore {
         }
         self.lin.push((id.0, start, self.lin_terms.len() as u32));
         id
+    }
+
+    /// Make linear state `id` a storage element whose history current
+    /// enters the right-hand side rows `b_terms` with their coefficients:
+    /// when the matrix is reused the core adds them itself and need not
+    /// call the owner.
+    pub(crate) fn make_storage(&mut self, id: StateId, b_terms: &[(crate::matrix::Unknown, f64)]) {
+        let start = self.storage_terms.len() as u32;
+        for &(u, c) in b_terms {
+            if let Some(i) = u.index() {
+                self.storage_terms.push((i as u32, c));
+            }
+        }
+        self.storage.push((id.0, start, self.storage_terms.len() as u32));
+    }
+
+    /// Add every storage element's history current to `rhs`.
+    pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
+        for &(id, a, b) in &self.storage {
+            let h = &self.hist[id as usize];
+            let hist = c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
+            for &(row, k) in &self.storage_terms[a as usize..b as usize] {
+                rhs[row as usize] += k * hist;
+            }
+        }
     }
 
     /// True when some state is not linear (its owner must reload to

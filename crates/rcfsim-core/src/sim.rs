@@ -606,10 +606,18 @@ impl Simulator {
                         .map_err(|e| Fail::Component(i, e.0))?;
                 }
             }
-            None => self
-                .comps
-                .load_all(&mut l, !want_matrix)
-                .map_err(|(i, e)| Fail::Component(i, e.0))?,
+            None => {
+                // With the factorisation reused in a time step, storage
+                // elements' history currents come from the state store and
+                // components that add nothing else to `b` are skipped.
+                let rhs_only = !want_matrix && mode == Mode::Tran;
+                self.comps
+                    .load_all(&mut l, rhs_only)
+                    .map_err(|(i, e)| Fail::Component(i, e.0))?;
+                if rhs_only {
+                    l.store.add_storage_rhs(&coeffs, l.rhs);
+                }
+            }
         }
         let noncon = l.noncon;
         if want_matrix && gmin > 0.0 {

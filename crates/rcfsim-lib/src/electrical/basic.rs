@@ -173,6 +173,10 @@ impl Capacitor {
 }
 
 impl Component for Capacitor {
+    fn needs_rhs_load(&self) -> bool {
+        // Its history currents are storage terms the core adds itself.
+        false
+    }
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, 1, BranchKind::Capacitive)]
     }
@@ -189,19 +193,13 @@ impl Component for Capacitor {
         let (a, b) = (s.terminal(0), s.terminal(1));
         self.g = Some(Conductance::reserve(s, a, b));
         // Charge tolerance: SPICE's chgtol.
-        self.q = Some(s.linear_state("charge", 1e-14, &[(a, self.c), (b, -self.c)]));
+        self.q = Some(s.linear_storage("charge", 1e-14, &[(a, self.c), (b, -self.c)], &[(a, -1.0), (b, 1.0)]));
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let g = self.g.expect("set up");
         let st = self.q.expect("set up");
-        if !l.matrix_wanted() && l.mode() == Mode::Tran {
-            // Linear charge: b = a0·C·v − q̇ = −history, whatever the iterate.
-            let hist = l.history(st);
-            l.add_b(g.a, -hist);
-            l.add_b(g.b, hist);
-            return Ok(());
-        }
+
         let v = match (l.mode(), self.ic) {
             (Mode::InitUic, Some(ic)) => ic,
             _ => g.across(l),
@@ -294,6 +292,10 @@ impl Inductor {
 }
 
 impl Component for Inductor {
+    fn needs_rhs_load(&self) -> bool {
+        // Its history currents are storage terms the core adds itself.
+        false
+    }
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, 1, BranchKind::Inductive)]
     }
@@ -313,18 +315,13 @@ impl Component for Inductor {
         let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
         self.nodes = (a, b, j);
         self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, j)]);
-        self.flux = Some(s.linear_state("flux", 1e-14, &[(j, self.l)]));
+        self.flux = Some(s.linear_storage("flux", 1e-14, &[(j, self.l)], &[(j, 1.0)]));
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = self.slots.expect("set up");
         let (_, _, j) = self.nodes;
-        if !l.matrix_wanted() && l.mode() == Mode::Tran {
-            // Linear flux: the branch row's b = λ̇ − a0·L·i = history.
-            let hist = l.history(self.flux.expect("set up"));
-            l.add_b(j, hist);
-            return Ok(());
-        }
+
         let i = match (l.mode(), self.ic) {
             (Mode::InitUic, Some(ic)) => ic,
             _ => l.x(j),
@@ -411,6 +408,10 @@ impl Coupling {
 }
 
 impl Component for Coupling {
+    fn needs_rhs_load(&self) -> bool {
+        // Its history currents are storage terms the core adds itself.
+        false
+    }
     fn name(&self) -> &str {
         &self.name
     }
@@ -440,8 +441,8 @@ impl Component for Coupling {
         self.j = (j1, j2);
         self.slots = Some([s.slot(j1, j2), s.slot(j2, j1)]);
         self.states = Some([
-            s.linear_state("mutual flux 1", 1e-14, &[(j2, self.m)]),
-            s.linear_state("mutual flux 2", 1e-14, &[(j1, self.m)]),
+            s.linear_storage("mutual flux 1", 1e-14, &[(j2, self.m)], &[(j1, 1.0)]),
+            s.linear_storage("mutual flux 2", 1e-14, &[(j1, self.m)], &[(j2, 1.0)]),
         ]);
         Ok(())
     }
