@@ -520,6 +520,50 @@ mod tests {
         }
     }
 
+    /// A 2-D grid (nested dissection with disconnected halves, fill): the
+    /// solution of a known right-hand side comes back.
+    #[test]
+    fn sparse_lu_solves_a_grid() {
+        let (w, h) = (23, 17);
+        let n = w * h;
+        let id = |i: usize, j: usize| Unknown((i * h + j) as u32);
+        let mut b = PatternBuilder::default();
+        let mut entries = vec![];
+        for i in 0..w {
+            for j in 0..h {
+                entries.push((b.reserve(id(i, j), id(i, j)), 4.5 + (i % 3) as f64));
+                if i + 1 < w {
+                    entries.push((b.reserve(id(i, j), id(i + 1, j)), -1.0));
+                    entries.push((b.reserve(id(i + 1, j), id(i, j)), -1.2));
+                }
+                if j + 1 < h {
+                    entries.push((b.reserve(id(i, j), id(i, j + 1)), -0.9));
+                    entries.push((b.reserve(id(i, j + 1), id(i, j)), -1.1));
+                }
+            }
+        }
+        let p = b.build(n);
+        let mut v = vec![0.0; p.nnz() + 1];
+        for (s, x) in entries {
+            v[p.slot_pos[s.0 as usize]] += x;
+        }
+        let x_true: Vec<f64> = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        let mut rhs = vec![0.0; n];
+        for (j, xj) in x_true.iter().enumerate() {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                rhs[p.row_idx[k]] += v[k] * xj;
+            }
+        }
+        let mut lu = SparseLu::default();
+        lu.analyze(&p).unwrap();
+        lu.factor(&p, &v).unwrap();
+        lu.factor(&p, &v).unwrap(); // the refactorisation path too
+        lu.solve(&mut rhs);
+        for k in 0..n {
+            assert!((rhs[k] - x_true[k]).abs() < 1e-10, "{k}: {} vs {}", rhs[k], x_true[k]);
+        }
+    }
+
     #[test]
     fn sparse_and_dense_solve_a_nonsymmetric_system() {
         check(Box::new(SparseLu::default()));

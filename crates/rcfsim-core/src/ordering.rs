@@ -95,6 +95,19 @@ pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
         }
         let id = part[verts[0]];
         let q = bfs(verts[0], id, &part, &mut level, &verts);
+        if q.len() < verts.len() {
+            // A half need not be connected: split it into its pieces.
+            let piece_id = next_part;
+            next_part += 1;
+            let rest: Vec<usize> = verts.iter().copied().filter(|&v| level[v] == NONE).collect();
+            for &v in &rest {
+                part[v] = piece_id;
+            }
+            jobs.push(Job::Split(rest));
+            let reached = q.clone();
+            jobs.push(Job::Split(reached));
+            continue;
+        }
         let far = *q.last().expect("a part is never empty");
         let q = bfs(far, id, &part, &mut level, &verts);
         let depth = level[*q.last().expect("non-empty")];
@@ -139,7 +152,7 @@ pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
         jobs.push(Job::Split(b));
         jobs.push(Job::Split(a));
     }
-    debug_assert_eq!(order.len(), n);
+    assert_eq!(order.len(), n, "nested dissection orders every vertex once");
     order
 }
 
@@ -147,6 +160,31 @@ pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::matrix::{PatternBuilder, Unknown};
+
+    #[test]
+    fn grids_and_disconnected_graphs_are_ordered_completely() {
+        for (w, h) in [(32, 32), (7, 50), (100, 3)] {
+            let mut b = PatternBuilder::default();
+            let id = |i: usize, j: usize| Unknown((i * h + j) as u32);
+            for i in 0..w {
+                for j in 0..h {
+                    if i + 1 < w {
+                        b.reserve(id(i, j), id(i + 1, j));
+                    }
+                    if j + 1 < h {
+                        b.reserve(id(i, j), id(i, j + 1));
+                    }
+                }
+            }
+            // Plus an isolated pair and a lone vertex.
+            let n = w * h + 3;
+            b.reserve(Unknown((w * h) as u32), Unknown((w * h + 1) as u32));
+            let p = b.build(n);
+            let mut o = nested_dissection(&p);
+            o.sort_unstable();
+            assert_eq!(o, (0..n).collect::<Vec<_>>(), "{w}x{h}");
+        }
+    }
 
     #[test]
     fn a_path_is_split_in_the_middle_and_every_vertex_ordered_once() {
