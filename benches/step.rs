@@ -100,11 +100,12 @@ fn run(s: &mut Simulator, cols: &[Column], steps: u64) -> Duration {
 }
 
 /// Time of `iters` steady steps: the difference of runs of `2m` and `m`
-/// steps (`m ≥ 50`, so the operating point and start-up factorisations,
+/// steps (`m ≥ 50`, 5 above 50k unknowns, so the operating point and start-up factorisations,
 /// common to both, cancel and their jitter stays small against `m` steps),
 /// scaled to `iters`.
 fn per_step(s: &mut Simulator, cols: &[Column], iters: u64) -> Duration {
-    let m = iters.max(50);
+    // Fewer steps where one step is long (the refactored 100k mesh).
+    let m = iters.max(if s.summary().unknowns > 50_000 { 5 } else { 50 });
     let short = run(s, cols, m);
     let long = run(s, cols, 2 * m);
     long.saturating_sub(short).mul_f64(iters as f64 / m as f64)
