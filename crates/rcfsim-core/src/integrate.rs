@@ -159,45 +159,54 @@ pub(crate) struct StateDecl {
 /// Number of past points kept for every state.
 const DEPTH: usize = 4;
 
-/// One state's history, in one cache line: `q[0]` at the step being
-/// computed, `q[1]` at the last accepted point, …; `qdot[0]`, `qdot[1]`.
-#[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(64))]
-struct History {
-    q: [f64; DEPTH],
-    qdot: [f64; 2],
-}
-
 /// Flat storage of all states of the system and their history.
 ///
-/// Level 0 is the value at the step being computed, level 1 at the last
-/// accepted point, and so on. Each state's history is one cache line, so
-/// integrating a state touches one line and accepting a step shifts it in
-/// place (no allocation).
+/// One array per history level (structure of arrays): level 0 is the step
+/// being computed, level 1 the last accepted point, and so on. The levels
+/// form a ring, so accepting a step only moves the ring's head (no copy);
+/// the passes the core makes over all states every step (history currents,
+/// refresh from the solution) read and write the arrays in order.
 #[derive(Debug, Clone)]
 pub struct StateStore {
     pub(crate) decls: Vec<StateDecl>,
-    hist: Vec<History>,
+    q: [Vec<f64>; DEPTH],
+    qd: [Vec<f64>; 2],
+    /// Physical array of logical level 0.
+    head: usize,
+    dhead: usize,
     /// Linear states: (state, first term, end of terms).
     lin: Vec<(u32, u32, u32)>,
+    /// Terms of linear states: (unknown index, coefficient).
+    lin_terms: Vec<(u32, f64)>,
     /// Linear storage elements: (state, first b term, end of b terms).
     storage: Vec<(u32, u32, u32)>,
     /// Right-hand-side incidence of storage histories: (row, coefficient).
     storage_terms: Vec<(u32, f64)>,
-    /// Terms of linear states: (unknown index, coefficient).
-    lin_terms: Vec<(u32, f64)>,
 }
 
 impl StateStore {
     pub(crate) fn new() -> Self {
         StateStore {
             decls: Vec::new(),
-            hist: Vec::new(),
+            q: Default::default(),
+            qd: Default::default(),
+            head: 0,
+            dhead: 0,
             lin: Vec::new(),
             lin_terms: Vec::new(),
             storage: Vec::new(),
             storage_terms: Vec::new(),
         }
+    }
+
+    #[inline]
+    fn lv(&self, level: usize) -> usize {
+        (self.head + level) & (DEPTH - 1)
+    }
+
+    #[inline]
+    fn dlv(&self, level: usize) -> usize {
+        (self.dhead + level) & 1
     }
 
     pub(crate) fn declare(&mut self, owner: usize, name: &'static str, abstol: f64) -> StateId {
@@ -208,7 +217,12 @@ impl StateStore {
             abstol,
             linear: false,
         });
-        self.hist.push(History::default());
+        for v in &mut self.q {
+            v.push(0.0);
+        }
+        for v in &mut self.qd {
+            v.push(0.0);
+        }
         id
     }
 
@@ -249,9 +263,10 @@ impl StateStore {
 
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
+        let (q1, q2, d1) = (&self.q[self.lv(1)], &self.q[self.lv(2)], &self.qd[self.dlv(1)]);
         for &(id, a, b) in &self.storage {
-            let h = &self.hist[id as usize];
-            let hist = c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
+            let i = id as usize;
+            let hist = c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i];
             for &(row, k) in &self.storage_terms[a as usize..b as usize] {
                 rhs[row as usize] += k * hist;
             }
@@ -269,14 +284,28 @@ impl StateStore {
     /// Recompute every linear state (and its derivative by the step's
     /// formula) from the solution `x`.
     pub(crate) fn refresh_linear(&mut self, c: &Coeffs, x: &[f64]) {
+        let (l0, l1, l2) = (self.lv(0), self.lv(1), self.lv(2));
+        let (d0, d1) = (self.dlv(0), self.dlv(1));
+        let [qa, qb, qc, qe] = &mut self.q;
+        let qs: [&mut Vec<f64>; DEPTH] = [qa, qb, qc, qe];
+        let [da, db] = &mut self.qd;
+        let ds: [&mut Vec<f64>; 2] = [da, db];
+        // Split borrows: level 0 written, levels 1 and 2 read.
+        let mut qs = qs.map(Some);
+        let q0 = qs[l0].take().expect("distinct levels");
+        let q1 = qs[l1].take().expect("distinct levels");
+        let q2 = qs[l2].take().expect("distinct levels");
+        let mut ds = ds.map(Some);
+        let dq0 = ds[d0].take().expect("distinct levels");
+        let dq1 = ds[d1].take().expect("distinct levels");
         for &(id, a, b) in &self.lin {
+            let i = id as usize;
             let q: f64 = self.lin_terms[a as usize..b as usize]
                 .iter()
-                .map(|&(i, k)| k * x[i as usize])
+                .map(|&(u, k)| k * x[u as usize])
                 .sum();
-            let h = &mut self.hist[id as usize];
-            h.q[0] = q;
-            h.qdot[0] = c.a[0] * q + c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
+            q0[i] = q;
+            dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
         }
     }
 
@@ -293,13 +322,13 @@ impl StateStore {
     /// The state at `level` steps back (0 = the step being computed).
     #[inline]
     pub fn q(&self, id: StateId, level: usize) -> f64 {
-        self.hist[id.0 as usize].q[level]
+        self.q[self.lv(level)][id.0 as usize]
     }
 
     /// The derivative at `level` (0 = present, 1 = last accepted).
     #[inline]
     pub fn qdot(&self, id: StateId, level: usize) -> f64 {
-        self.hist[id.0 as usize].qdot[level]
+        self.qd[self.dlv(level)][id.0 as usize]
     }
 
     /// The one integration routine: stores `q` as the present value and
@@ -307,10 +336,11 @@ impl StateStore {
     /// sensitivity to `q`.
     #[inline]
     pub fn integrate(&mut self, c: &Coeffs, id: StateId, q: f64) -> (f64, f64) {
-        let h = &mut self.hist[id.0 as usize];
-        h.q[0] = q;
-        let qdot = c.a[0] * q + c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1];
-        h.qdot[0] = qdot;
+        let i = id.0 as usize;
+        let qdot = c.a[0] * q + self.history(c, id);
+        let (l0, d0) = (self.lv(0), self.dlv(0));
+        self.q[l0][i] = q;
+        self.qd[d0][i] = qdot;
         (qdot, c.a[0])
     }
 
@@ -318,17 +348,26 @@ impl StateStore {
     /// so that `q̇ₙ₊₁ = a₀·qₙ₊₁ + history`.
     #[inline]
     pub fn history(&self, c: &Coeffs, id: StateId) -> f64 {
-        let h = &self.hist[id.0 as usize];
-        c.a[1] * h.q[1] + c.a[2] * h.q[2] + c.b1 * h.qdot[1]
+        let i = id.0 as usize;
+        c.a[1] * self.q[self.lv(1)][i] + c.a[2] * self.q[self.lv(2)][i] + c.b1 * self.qd[self.dlv(1)][i]
     }
 
-    /// Accept the present values: they become level 1; the new level 0
-    /// starts as a copy of them.
+    /// Accept the present values: they become level 1. The new level 0 is
+    /// whatever the oldest level held; every state writes it (by
+    /// `integrate` or the refresh) before it is read.
     pub(crate) fn rotate(&mut self) {
-        for h in &mut self.hist {
-            h.q = [h.q[0], h.q[0], h.q[1], h.q[2]];
-            h.qdot = [h.qdot[0], h.qdot[0]];
-        }
+        self.head = (self.head + DEPTH - 1) & (DEPTH - 1);
+        self.dhead ^= 1;
+    }
+
+    /// Copy the last accepted values into the present level (at the start
+    /// of a transient, so that the `t = 0` outputs read the initial state).
+    pub(crate) fn seed_present(&mut self) {
+        let (l0, l1, d0, d1) = (self.lv(0), self.lv(1), self.dlv(0), self.dlv(1));
+        let src = self.q[l1].clone();
+        self.q[l0].copy_from_slice(&src);
+        let src = self.qd[d1].clone();
+        self.qd[d0].copy_from_slice(&src);
     }
 
     /// Estimate the local truncation error of every state for the step just
@@ -350,7 +389,7 @@ impl StateStore {
         let hp1 = h.powi(p as i32 + 1);
         let mut worst = (0.0f64, 0usize);
         for (i, d) in self.decls.iter().enumerate() {
-            let qs: [f64; DEPTH] = self.hist[i].q;
+            let qs: [f64; DEPTH] = std::array::from_fn(|l| self.q[self.lv(l)][i]);
             let dd = divided_difference(&qs[..p + 2], &times[..p + 2]);
             let err = (c.lte_k * hp1 * dd).abs();
             let scale = qs[0].abs().max(qs[1].abs());

@@ -896,6 +896,7 @@ impl Simulator {
             ..Stats::default()
         };
         self.store.rotate();
+        self.store.seed_present();
         self.x_prev.copy_from_slice(&self.x);
         self.time = 0.0;
         self.times = [0.0; 4];
