@@ -47,7 +47,13 @@ impl Circuit {
     pub fn check(&self, opts: CheckOptions) -> Result<(), BuildError> {
         let n = self.nodes.len();
         let g = n; // the reference node
-        let node_of = |ci: usize, t: usize| self.conns[ci][t].unwrap_or(g);
+        let node_of = |ci: usize, t: usize| {
+            if t == crate::component::Branch::REFERENCE {
+                g
+            } else {
+                self.conns[ci][t].unwrap_or(g)
+            }
+        };
         let branches: Vec<_> = (0..self.comps.len()).map(|ci| self.comps.get(ci).topology()).collect();
 
         // Loops of ideal across sources (always singular), then with

@@ -90,6 +90,10 @@ pub struct Branch {
 }
 
 impl Branch {
+    /// Stands for the reference node in place of a terminal index (an
+    /// inertia or a heat capacitor stores against the reference).
+    pub const REFERENCE: usize = usize::MAX;
+
     /// A branch of `kind` between terminals `a` and `b`.
     pub const fn new(a: usize, b: usize, kind: BranchKind) -> Self {
         Branch { a, b, kind }

@@ -13,12 +13,20 @@
 //! - [`electrical::switches`]: the voltage-controlled switch `S` with
 //!   hysteresis (SPICE `SW`) and a time-controlled switch.
 //!
+//! - [`rotational`], [`translational`], [`thermal`]: inertia, mass and heat
+//!   capacitor; dampers, springs, conductors and convection; through and
+//!   across sources — all on the shared cores of [`generic`].
+//!
 //! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
 //! table, quantities) and a `from_params` constructor that the netlist
 //! layer calls.
 #![warn(missing_docs)]
 
 pub mod electrical;
+pub mod generic;
+pub mod rotational;
+pub mod thermal;
+pub mod translational;
 
 pub mod registry;
 

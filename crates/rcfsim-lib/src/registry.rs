@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 13] = [
+static ENTRIES: [Entry; 28] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -90,6 +90,66 @@ static ENTRIES: [Entry; 13] = [
     Entry {
         info: &switches::TimeSwitch::INFO,
         add: adder!(switches::TimeSwitch),
+    },
+    Entry {
+        info: &crate::rotational::Damper::INFO,
+        add: adder!(crate::rotational::Damper),
+    },
+    Entry {
+        info: &crate::rotational::Inertia::INFO,
+        add: adder!(crate::rotational::Inertia),
+    },
+    Entry {
+        info: &crate::rotational::Spring::INFO,
+        add: adder!(crate::rotational::Spring),
+    },
+    Entry {
+        info: &crate::rotational::TorqueSource::INFO,
+        add: adder!(crate::rotational::TorqueSource),
+    },
+    Entry {
+        info: &crate::rotational::SpeedSource::INFO,
+        add: adder!(crate::rotational::SpeedSource),
+    },
+    Entry {
+        info: &crate::translational::TDamper::INFO,
+        add: adder!(crate::translational::TDamper),
+    },
+    Entry {
+        info: &crate::translational::Mass::INFO,
+        add: adder!(crate::translational::Mass),
+    },
+    Entry {
+        info: &crate::translational::TSpring::INFO,
+        add: adder!(crate::translational::TSpring),
+    },
+    Entry {
+        info: &crate::translational::ForceSource::INFO,
+        add: adder!(crate::translational::ForceSource),
+    },
+    Entry {
+        info: &crate::translational::VelocitySource::INFO,
+        add: adder!(crate::translational::VelocitySource),
+    },
+    Entry {
+        info: &crate::thermal::ThermalConductor::INFO,
+        add: adder!(crate::thermal::ThermalConductor),
+    },
+    Entry {
+        info: &crate::thermal::Convection::INFO,
+        add: adder!(crate::thermal::Convection),
+    },
+    Entry {
+        info: &crate::thermal::HeatCapacitor::INFO,
+        add: adder!(crate::thermal::HeatCapacitor),
+    },
+    Entry {
+        info: &crate::thermal::HeatFlowSource::INFO,
+        add: adder!(crate::thermal::HeatFlowSource),
+    },
+    Entry {
+        info: &crate::thermal::TemperatureSource::INFO,
+        add: adder!(crate::thermal::TemperatureSource),
     },
 ];
 

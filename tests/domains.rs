@@ -1,0 +1,137 @@
+//! The mechanical and thermal basic elements against analytic solutions,
+//! with every integration method (the harness of the accuracy suite).
+
+mod common;
+
+use common::*;
+use rcfsim::core::prelude::*;
+use rcfsim::lib::{rotational, thermal, translational};
+
+fn spin_down() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(rotational::Inertia::new("J1", 0.5, Some(100.0)).unwrap(), &["shaft"])
+        .unwrap();
+    c.add(rotational::Damper::new("D1", 0.1).unwrap(), &["shaft", "0"])
+        .unwrap();
+    c
+}
+
+fn spring_mass() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(translational::Mass::new("M1", 2.0, Some(1.0)).unwrap(), &["body"])
+        .unwrap();
+    c.add(
+        translational::TSpring::new("K1", 50.0, Some(0.0)).unwrap(),
+        &["body", "0"],
+    )
+    .unwrap();
+    c
+}
+
+fn thermal_rc() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(
+        thermal::HeatCapacitor::new("C1", 1000.0, Some(300.0)).unwrap(),
+        &["cell"],
+    )
+    .unwrap();
+    c.add(thermal::ThermalConductor::new("G1", 2.0).unwrap(), &["cell", "amb"])
+        .unwrap();
+    c.add(thermal::TemperatureSource::new("Tamb", 300.0), &["amb", "0"])
+        .unwrap();
+    c.add(thermal::HeatFlowSource::new("P1", 100.0), &["0", "cell"])
+        .unwrap();
+    c
+}
+
+fn fixtures() -> Vec<Fixture> {
+    vec![
+        Fixture {
+            name: "inertia-damper spin-down",
+            build: spin_down,
+            probes: vec!["j1.w"],
+            exact: Box::new(|t| vec![100.0 * (-0.2 * t).exp()]),
+            tstop: 10.0,
+            h: 0.02,
+            uic: true,
+        },
+        Fixture {
+            name: "spring-mass oscillation",
+            build: spring_mass,
+            probes: vec!["m1.v", "k1.f"],
+            // v = cos(5t); the spring force into the body's flange is the
+            // integral of k·v: 50·sin(5t)/5.
+            exact: Box::new(|t| vec![(5.0 * t).cos(), 10.0 * (5.0 * t).sin()]),
+            tstop: 4.0,
+            h: 2e-3,
+            uic: true,
+        },
+        Fixture {
+            name: "thermal RC step",
+            build: thermal_rc,
+            probes: vec!["c1.t"],
+            exact: Box::new(|t| vec![300.0 + 50.0 * (1.0 - (-t / 500.0).exp())]),
+            tstop: 2000.0,
+            h: 5.0,
+            uic: true,
+        },
+    ]
+}
+
+/// Observed order from h, h/2, h/4 as for the electrical fixtures: BE
+/// 1.0 ± 0.1, trapezoidal and Gear-2 2.0 ± 0.1.
+#[test]
+fn mechanical_and_thermal_fixtures_converge_at_each_methods_order() {
+    let mut failures = vec![];
+    for f in fixtures() {
+        for m in Method::ALL {
+            let (p, errs) = observed_order(&f, m);
+            println!(
+                "{:<26} {:<6} order {p:.3}  errors {:.3e} {:.3e} {:.3e}",
+                f.name, m, errs[0], errs[1], errs[2]
+            );
+            if (p - m.order() as f64).abs() > 0.1 {
+                failures.push(format!("{} {m}: order {p:.3}", f.name));
+            }
+            // And the finest run of a second-order method is accurate in
+            // absolute terms (BE's error on the undamped oscillator is its
+            // numerical damping, ω²·h·t/2 ≈ 2e-2 here: the order test covers it).
+            if m != Method::BackwardEuler && errs[2] > 1e-3 {
+                failures.push(format!("{} {m}: error {:.2e} at h/4", f.name, errs[2]));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Spring and mass exchange energy without loss under the trapezoidal rule
+/// (1e-9 relative over 100 periods, after the start-up BE step).
+#[test]
+fn spring_mass_keeps_its_energy_with_trapezoidal() {
+    let mut sim = spring_mass().build(Options::default()).unwrap();
+    let cols = vec![sim.column("m1.energy").unwrap(), sim.column("k1.p").unwrap()];
+    let mut s = MemorySink::default();
+    let period = 2.0 * std::f64::consts::PI / 5.0;
+    sim.tran(&TranSpec::fixed(period / 50.0, 100.0 * period).uic(), &cols, &mut s)
+        .unwrap();
+    let (ek, ep) = (s.column("m1.energy").unwrap(), s.column("k1.p").unwrap());
+    let e: Vec<f64> = ek.iter().zip(&ep).map(|(a, b)| a + b).collect();
+    let drift = e[1..].iter().map(|x| (x / e[1] - 1.0).abs()).fold(0.0, f64::max);
+    println!("kinetic + spring energy drift over 100 periods: {drift:e}");
+    assert!((e[0] - 1.0).abs() < 1e-12, "½·m·v² = 1 J at the start: {}", e[0]);
+    assert!(drift < 1e-9, "{drift:e}");
+}
+
+/// The steady temperature rise equals P/G: 100 W over 2 W/K = 50 K, to
+/// 1e-9 relative after 40 time constants.
+#[test]
+fn thermal_steady_state_rise_is_power_over_conductance() {
+    let mut sim = thermal_rc().build(Options::default()).unwrap();
+    let cols = vec![sim.column("c1.t").unwrap(), sim.column("g1.q").unwrap()];
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(50.0, 20_000.0).uic(), &cols, &mut s).unwrap();
+    let t = *s.column("c1.t").unwrap().last().unwrap();
+    let q = *s.column("g1.q").unwrap().last().unwrap();
+    assert!((t - 350.0).abs() < 350.0 * 1e-9, "{t}");
+    assert!((q - 100.0).abs() < 1e-6, "the conductor carries the whole 100 W: {q}");
+}
