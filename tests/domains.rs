@@ -4,7 +4,10 @@
 mod common;
 
 use common::*;
+use nalgebra::{Matrix2, Vector2};
 use rcfsim::core::prelude::*;
+use rcfsim::lib::electrical::sources::VoltageSource;
+use rcfsim::lib::machines::DcMachine;
 use rcfsim::lib::{rotational, thermal, translational};
 
 fn spin_down() -> Circuit {
@@ -44,6 +47,30 @@ fn thermal_rc() -> Circuit {
     c
 }
 
+const MR: f64 = 1.0;
+const ML: f64 = 5e-3;
+const MK: f64 = 0.1;
+const MJ: f64 = 1e-4;
+const MB: f64 = 1e-5;
+
+fn dc_motor() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 12.0).unwrap(), &["a", "0"]).unwrap();
+    c.add(DcMachine::new("M1", MR, ML, MK, MJ, MB), &["a", "0", "shaft"])
+        .unwrap();
+    c
+}
+
+/// The closed-form step response of the unloaded DC motor from rest:
+/// `s = [i, ω]`, `s' = A·s + b`, `s(t) = s∞ + e^{At}·(s(0) − s∞)`.
+fn dc_motor_exact(t: f64) -> Vec<f64> {
+    let a = Matrix2::new(-MR / ML, -MK / ML, MK / MJ, -MB / MJ);
+    let b = Vector2::new(12.0 / ML, 0.0);
+    let s_inf = -a.try_inverse().unwrap() * b;
+    let s = s_inf + (a * t).exp() * (Vector2::zeros() - s_inf);
+    vec![s[0], s[1]]
+}
+
 fn fixtures() -> Vec<Fixture> {
     vec![
         Fixture {
@@ -64,6 +91,15 @@ fn fixtures() -> Vec<Fixture> {
             exact: Box::new(|t| vec![(5.0 * t).cos(), 10.0 * (5.0 * t).sin()]),
             tstop: 4.0,
             h: 2e-3,
+            uic: true,
+        },
+        Fixture {
+            name: "DC motor step response",
+            build: dc_motor,
+            probes: vec!["m1.i", "m1.w"],
+            exact: Box::new(dc_motor_exact),
+            tstop: 0.05,
+            h: 2e-5,
             uic: true,
         },
         Fixture {

@@ -45,3 +45,33 @@ fn rlc_with_switch_closes_its_energy_balance() {
     assert!(l.dissipated > 0.0 && l.stored > 0.0);
     assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
 }
+
+/// A DC motor fed through a source resistance drives an inertia and a
+/// damper: the electrical, magnetic, kinetic and dissipated energies close
+/// the balance to 1e-6 (the ledger's trapezoidal sums against the
+/// trapezoidal integration of the states).
+#[test]
+fn dc_motor_drive_closes_its_energy_balance() {
+    use rcfsim::lib::machines::DcMachine;
+    use rcfsim::lib::rotational::{Damper, Inertia};
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["bat", "0"]).unwrap();
+    c.add(Resistor::new("Rs", 0.2).unwrap(), &["bat", "a"]).unwrap();
+    c.add(DcMachine::new("M1", 0.5, 2e-3, 0.12, 2e-4, 1e-5), &["a", "0", "shaft"])
+        .unwrap();
+    c.add(Inertia::new("Jl", 1e-3, None).unwrap(), &["shaft"]).unwrap();
+    c.add(Damper::new("Dl", 5e-4).unwrap(), &["shaft", "0"]).unwrap();
+    let mut sim = c
+        .build(Options {
+            energy: true,
+            ..Options::default()
+        })
+        .unwrap();
+    let cols = vec![sim.column("m1.w").unwrap()];
+    sim.tran(&TranSpec::fixed(1e-5, 0.2).uic(), &cols, &mut NullSink)
+        .unwrap();
+    let l = sim.ledger().clone();
+    println!("{l:?}, closure {:e}", l.closure_error());
+    assert!(l.supplied > 1.0 && l.stored > 0.1, "{l:?}");
+    assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
+}

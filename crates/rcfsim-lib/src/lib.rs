@@ -17,6 +17,8 @@
 //!   capacitor; dampers, springs, conductors and convection; through and
 //!   across sources — all on the shared cores of [`generic`].
 //!
+//! - [`machines`]: the DC machine (electrical and rotational terminals).
+//!
 //! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
 //! table, quantities) and a `from_params` constructor that the netlist
 //! layer calls.
@@ -24,6 +26,7 @@
 
 pub mod electrical;
 pub mod generic;
+pub mod machines;
 pub mod rotational;
 pub mod thermal;
 pub mod translational;

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 28] = [
+static ENTRIES: [Entry; 29] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -150,6 +150,10 @@ static ENTRIES: [Entry; 28] = [
     Entry {
         info: &crate::thermal::TemperatureSource::INFO,
         add: adder!(crate::thermal::TemperatureSource),
+    },
+    Entry {
+        info: &crate::machines::DcMachine::INFO,
+        add: adder!(crate::machines::DcMachine),
     },
 ];
 
