@@ -35,8 +35,9 @@ pub struct Options {
     pub vntol: Option<f64>,
     /// Override of the electrical through tolerance (SPICE `abstol`).
     pub abstol: Option<f64>,
-    /// Conductance from every across unknown to the reference during the DC
-    /// operating point (keeps capacitor-only nodes defined).
+    /// Conductance from every physical across unknown to the reference
+    /// during the DC operating point (keeps capacitor-only nodes defined).
+    /// Signal nodes get none: their rows are block equations, not KCL.
     pub gmin: f64,
     /// Newton iteration limit for the DC operating point (SPICE `itl1`).
     pub itl_dc: usize,
@@ -317,7 +318,7 @@ impl Simulator {
         let across_diag = unknowns
             .iter()
             .enumerate()
-            .filter(|(_, u)| u.nature.variable == Variable::Across)
+            .filter(|(_, u)| u.nature.variable == Variable::Across && u.nature.domain != crate::domain::Domain::Signal)
             .map(|(i, _)| pattern.diag_pos[i])
             .collect();
         let nonlinear = comps.iter().any(|c| !c.is_linear());

@@ -18,6 +18,9 @@
 //!   across sources — all on the shared cores of [`generic`].
 //!
 //! - [`machines`]: the DC machine (electrical and rotational terminals).
+//! - [`signals`]: control signals solved with the physics: sources
+//!   (constant, step), gain, sum, integrator, first-order lag, PI with
+//!   limits and anti-windup; sensors and actuators for every domain.
 //!
 //! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
 //! table, quantities) and a `from_params` constructor that the netlist
@@ -28,6 +31,7 @@ pub mod electrical;
 pub mod generic;
 pub mod machines;
 pub mod rotational;
+pub mod signals;
 pub mod thermal;
 pub mod translational;
 

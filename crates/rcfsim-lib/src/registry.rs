@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 29] = [
+static ENTRIES: [Entry; 52] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -154,6 +154,186 @@ static ENTRIES: [Entry; 29] = [
     Entry {
         info: &crate::machines::DcMachine::INFO,
         add: adder!(crate::machines::DcMachine),
+    },
+    Entry {
+        info: &crate::signals::Constant::INFO,
+        add: adder!(crate::signals::Constant),
+    },
+    Entry {
+        info: &crate::signals::Step::INFO,
+        add: adder!(crate::signals::Step),
+    },
+    Entry {
+        info: &crate::signals::Linear::GAIN,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::Linear::gain_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Linear::SUM,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::Linear::sum_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Dynamic::INTEGRATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::Dynamic::integrator_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Dynamic::FIRST_ORDER,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::Dynamic::first_order_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Pi::INFO,
+        add: adder!(crate::signals::Pi),
+    },
+    Entry {
+        info: &crate::signals::Transducer::VOLTAGE_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VOLTAGE_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::SPEED_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::SPEED_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::VELOCITY_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VELOCITY_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::TEMPERATURE_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TEMPERATURE_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::CURRENT_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::CURRENT_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::TORQUE_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TORQUE_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::FORCE_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::FORCE_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::HEAT_FLOW_SENSOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::HEAT_FLOW_SENSOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::CURRENT_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::CURRENT_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::TORQUE_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TORQUE_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::FORCE_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::FORCE_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::HEAT_FLOW_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::HEAT_FLOW_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::VOLTAGE_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VOLTAGE_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::SPEED_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::SPEED_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::VELOCITY_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VELOCITY_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Transducer::TEMPERATURE_ACTUATOR,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TEMPERATURE_ACTUATOR, p)?,
+                nodes,
+            )
+        }),
     },
 ];
 

@@ -1,0 +1,873 @@
+//! Signals and control blocks, solved in the same system as the physics.
+//!
+//! A signal node carries a value (its across variable, dimensionless or in
+//! the unit the user gives it). A block's output terminal *drives* its
+//! node: the block writes its output equation into the node's row, and the
+//! inputs of other blocks only read the node. So every signal node has
+//! exactly one driver: none is a floating node, two are a loop of ideal
+//! sources (the structural checks report both). Sensors turn an across or
+//! through variable of any domain into a signal; actuators turn a signal
+//! into an across or through variable.
+
+use rcfsim_core::component::{
+    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+};
+use rcfsim_core::domain::{Domain, Nature};
+use rcfsim_core::error::{BuildError, ComponentError};
+use rcfsim_core::integrate::StateId;
+use rcfsim_core::matrix::{Slot, Unknown};
+use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::Component;
+
+const fn sig(name: &'static str) -> TerminalDecl {
+    TerminalDecl::new(name, Domain::Signal)
+}
+
+const Y: [QuantityDecl; 1] = [QuantityDecl {
+    name: "y",
+    unit: "1",
+    doc: "the output",
+}];
+
+/// The output's driver branch, for the structural checks.
+fn drives(out: usize) -> Vec<Branch> {
+    vec![Branch::new(out, Branch::REFERENCE, BranchKind::AcrossSource)]
+}
+
+/// The row of a driven output `y = Σ kᵢ·uᵢ + c`: `G[y,y] = 1`, `G[y,uᵢ] = −kᵢ`.
+#[derive(Debug, Clone, Default)]
+struct Row {
+    y: Option<Unknown>,
+    diag: Option<Slot>,
+    inputs: Vec<Slot>,
+}
+
+impl Row {
+    fn reserve(s: &mut Setup<'_>, y: Unknown, inputs: &[Unknown]) -> Self {
+        Row {
+            y: Some(y),
+            diag: Some(s.slot(y, y)),
+            inputs: inputs.iter().map(|&u| s.slot(y, u)).collect(),
+        }
+    }
+    fn y(&self) -> Unknown {
+        self.y.expect("set up")
+    }
+}
+
+macro_rules! named {
+    () => {
+        fn name(&self) -> &str {
+            &self.name
+        }
+        fn type_name(&self) -> &'static str {
+            Self::INFO.type_name
+        }
+    };
+}
+
+// ---------------------------------------------------------------------------
+
+const T_OUT: [TerminalDecl; 1] = [sig("y")];
+static CONST_P: [ParamSpec; 1] = [ParamSpec::new("value", "1", Default::Required, "the constant")];
+
+/// `y = value`.
+#[derive(Debug, Clone)]
+pub struct Constant {
+    name: String,
+    value: f64,
+    row: Row,
+}
+
+impl Constant {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "constant",
+        letter: None,
+        doc: "signal source: y = value",
+        terminals: &T_OUT,
+        params: &CONST_P,
+        quantities: &Y,
+    };
+    /// A constant.
+    pub fn new(name: &str, value: f64) -> Self {
+        Constant {
+            name: name.into(),
+            value,
+            row: Row::default(),
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("value")))
+    }
+}
+
+impl Component for Constant {
+    named!();
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_OUT
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(0)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.row = Row::reserve(s, s.terminal(0), &[]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        l.add_b(self.row.y(), self.value * l.source_factor());
+        Ok(())
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+static STEP_P: [ParamSpec; 3] = [
+    ParamSpec::new("t0", "s", Default::Value(0.0), "step time").constraint(Constraint::NonNegative),
+    ParamSpec::new("before", "1", Default::Value(0.0), "value before t0"),
+    ParamSpec::new("after", "1", Default::Value(1.0), "value from t0 on"),
+];
+
+/// `y = before` until `t0`, `after` from then on (the step ending on `t0`
+/// still sees `before`).
+#[derive(Debug, Clone)]
+pub struct Step {
+    name: String,
+    t0: f64,
+    before: f64,
+    after: f64,
+    row: Row,
+}
+
+impl Step {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "step",
+        letter: None,
+        doc: "signal source: a step from BEFORE to AFTER at T0 (a breakpoint)",
+        terminals: &T_OUT,
+        params: &STEP_P,
+        quantities: &Y,
+    };
+    /// A step.
+    pub fn new(name: &str, t0: f64, before: f64, after: f64) -> Self {
+        Step {
+            name: name.into(),
+            t0,
+            before,
+            after,
+            row: Row::default(),
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("t0"), p.get("before"), p.get("after")))
+    }
+}
+
+impl Component for Step {
+    named!();
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_OUT
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(0)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.row = Row::reserve(s, s.terminal(0), &[]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let v = if l.time() > self.t0 || (self.t0 == 0.0 && l.mode() == Mode::Tran) {
+            self.after
+        } else {
+            self.before
+        };
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        l.add_b(self.row.y(), v * l.source_factor());
+        Ok(())
+    }
+    fn has_breakpoints(&self) -> bool {
+        true
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        (self.t0 > t).then_some(self.t0)
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+const T_SISO: [TerminalDecl; 2] = [sig("u"), sig("y")];
+const T_MISO: [TerminalDecl; 3] = [sig("u1"), sig("u2"), sig("y")];
+static GAIN_P: [ParamSpec; 1] = [ParamSpec::new("k", "1", Default::Required, "gain")];
+static SUM_P: [ParamSpec; 2] = [
+    ParamSpec::new("k1", "1", Default::Value(1.0), "weight of u1"),
+    ParamSpec::new("k2", "1", Default::Value(1.0), "weight of u2 (−1 for a difference)"),
+];
+
+/// `y = k·u` (one input) or `y = k1·u1 + k2·u2` (two).
+#[derive(Debug, Clone)]
+pub struct Linear {
+    name: String,
+    info: &'static ComponentInfo,
+    k: Vec<f64>,
+    row: Row,
+}
+
+impl Linear {
+    /// `gain`: `y = k·u`.
+    pub const GAIN: ComponentInfo = ComponentInfo {
+        type_name: "gain",
+        letter: None,
+        doc: "y = k·u",
+        terminals: &T_SISO,
+        params: &GAIN_P,
+        quantities: &Y,
+    };
+    /// `sum`: `y = k1·u1 + k2·u2`.
+    pub const SUM: ComponentInfo = ComponentInfo {
+        type_name: "sum",
+        letter: None,
+        doc: "y = k1·u1 + k2·u2",
+        terminals: &T_MISO,
+        params: &SUM_P,
+        quantities: &Y,
+    };
+    /// A gain.
+    pub fn gain(name: &str, k: f64) -> Self {
+        Linear {
+            name: name.into(),
+            info: &Self::GAIN,
+            k: vec![k],
+            row: Row::default(),
+        }
+    }
+    /// A weighted sum of two inputs.
+    pub fn sum(name: &str, k1: f64, k2: f64) -> Self {
+        Linear {
+            name: name.into(),
+            info: &Self::SUM,
+            k: vec![k1, k2],
+            row: Row::default(),
+        }
+    }
+    /// `gain` from resolved parameters.
+    pub fn gain_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::gain(name, p.get("k")))
+    }
+    /// `sum` from resolved parameters.
+    pub fn sum_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::sum(name, p.get("k1"), p.get("k2")))
+    }
+}
+
+impl Component for Linear {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        self.info.terminals
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(self.k.len())
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let n = self.k.len();
+        let inputs: Vec<Unknown> = (0..n).map(|i| s.terminal(i)).collect();
+        self.row = Row::reserve(s, s.terminal(n), &inputs);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        for (s, k) in self.row.inputs.iter().zip(&self.k) {
+            l.add_g(*s, -k);
+        }
+        Ok(())
+    }
+    fn needs_rhs_load(&self) -> bool {
+        false
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+static INT_P: [ParamSpec; 2] = [
+    ParamSpec::new("k", "1/s", Default::Value(1.0), "gain"),
+    ParamSpec::new(
+        "y0",
+        "1",
+        Default::Value(0.0),
+        "initial output (also the operating point's)",
+    ),
+];
+static LAG_P: [ParamSpec; 2] = [
+    ParamSpec::new("k", "1", Default::Value(1.0), "static gain"),
+    ParamSpec::new("t", "s", Default::Required, "time constant").constraint(Constraint::Positive),
+];
+
+/// `dy/dt = k·u` (integrator, `y = y0` at the operating point) or
+/// `T·dy/dt + y = k·u` (first-order lag).
+#[derive(Debug, Clone)]
+pub struct Dynamic {
+    name: String,
+    info: &'static ComponentInfo,
+    k: f64,
+    /// Time constant (lag) or 0 (integrator).
+    t: f64,
+    y0: f64,
+    row: Row,
+    q: Option<StateId>,
+}
+
+impl Dynamic {
+    /// `integrator`.
+    pub const INTEGRATOR: ComponentInfo = ComponentInfo {
+        type_name: "integrator",
+        letter: None,
+        doc: "dy/dt = k·u; y = y0 at the operating point and at the start",
+        terminals: &T_SISO,
+        params: &INT_P,
+        quantities: &Y,
+    };
+    /// `first_order`.
+    pub const FIRST_ORDER: ComponentInfo = ComponentInfo {
+        type_name: "first_order",
+        letter: None,
+        doc: "first-order lag: T·dy/dt + y = k·u",
+        terminals: &T_SISO,
+        params: &LAG_P,
+        quantities: &Y,
+    };
+    /// An integrator.
+    pub fn integrator(name: &str, k: f64, y0: f64) -> Self {
+        Dynamic {
+            name: name.into(),
+            info: &Self::INTEGRATOR,
+            k,
+            t: 0.0,
+            y0,
+            row: Row::default(),
+            q: None,
+        }
+    }
+    /// A first-order lag.
+    pub fn first_order(name: &str, k: f64, t: f64) -> Self {
+        Dynamic {
+            name: name.into(),
+            info: &Self::FIRST_ORDER,
+            k,
+            t,
+            y0: 0.0,
+            row: Row::default(),
+            q: None,
+        }
+    }
+    /// `integrator` from resolved parameters.
+    pub fn integrator_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::integrator(name, p.get("k"), p.get("y0")))
+    }
+    /// `first_order` from resolved parameters.
+    pub fn first_order_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::first_order(name, p.get("k"), p.get("t")))
+    }
+    fn is_integrator(&self) -> bool {
+        self.t == 0.0
+    }
+}
+
+impl Component for Dynamic {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_SISO
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(1)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (u, y) = (s.terminal(0), s.terminal(1));
+        self.row = Row::reserve(s, y, &[u]);
+        // q = y (integrator) or T·y (lag); its history enters y's row with −1.
+        let c = if self.is_integrator() { 1.0 } else { self.t };
+        self.q = Some(s.linear_storage("output", 1e-12, &[(y, c)], &[(y, -1.0)]));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (d, su) = (self.row.diag.expect("set up"), self.row.inputs[0]);
+        let y = self.row.y();
+        let q = self.q.expect("set up");
+        if self.is_integrator() {
+            match l.mode() {
+                Mode::Dc | Mode::InitUic => {
+                    // y = y0: the integrator holds its initial output.
+                    l.integrate(q, self.y0);
+                    l.add_g(d, 1.0);
+                    l.add_b(y, self.y0);
+                }
+                Mode::Tran => {
+                    // a0·y + hist − k·u = 0.
+                    let yv = l.x(y);
+                    let (qd, a0) = l.integrate(q, yv);
+                    l.add_g(d, a0);
+                    l.add_g(su, -self.k);
+                    l.add_b(y, a0 * yv - qd);
+                }
+            }
+        } else {
+            // T·dy/dt + y − k·u = 0, T·ẏ = a0·T·y + hist.
+            let yv = l.x(y);
+            let (qd, a0) = l.integrate(q, self.t * yv);
+            l.add_g(d, a0 * self.t + 1.0);
+            l.add_g(su, -self.k);
+            l.add_b(y, a0 * self.t * yv - qd);
+        }
+        Ok(())
+    }
+    fn needs_rhs_load(&self) -> bool {
+        false
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+static PI_P: [ParamSpec; 4] = [
+    ParamSpec::new("kp", "1", Default::Required, "proportional gain"),
+    ParamSpec::new("ki", "1/s", Default::Required, "integral gain"),
+    ParamSpec::new("min", "1", Default::Value(f64::NEG_INFINITY), "lower output limit"),
+    ParamSpec::new("max", "1", Default::Value(f64::INFINITY), "upper output limit"),
+];
+const T_PI: [TerminalDecl; 2] = [sig("e"), sig("y")];
+const PI_STATE: [InternalDecl; 1] = [InternalDecl {
+    name: "x",
+    nature: Nature::across(Domain::Signal),
+}];
+const PI_Q: [QuantityDecl; 2] = [
+    QuantityDecl {
+        name: "y",
+        unit: "1",
+        doc: "the output, kp·e + x within [min, max]",
+    },
+    QuantityDecl {
+        name: "x",
+        unit: "1",
+        doc: "the integral part",
+    },
+];
+
+/// PI controller with output limits and anti-windup by clamping: while the
+/// output sits on a limit and the error pushes further out, the integral
+/// stops. Entering and leaving a limit are located events.
+#[derive(Debug, Clone)]
+pub struct Pi {
+    name: String,
+    kp: f64,
+    ki: f64,
+    min: f64,
+    max: f64,
+    /// −1 on the lower limit, +1 on the upper, 0 inside.
+    region: i8,
+    u: (Unknown, Unknown, Unknown),
+    slots: Option<[Slot; 5]>,
+    q: Option<StateId>,
+}
+
+impl Pi {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "pi",
+        letter: None,
+        doc: "PI controller y = kp·e + ki·∫e within [min, max], anti-windup by clamping",
+        terminals: &T_PI,
+        params: &PI_P,
+        quantities: &PI_Q,
+    };
+    /// A PI controller.
+    pub fn new(name: &str, kp: f64, ki: f64, min: f64, max: f64) -> Self {
+        Pi {
+            name: name.into(),
+            kp,
+            ki,
+            min,
+            max,
+            region: 0,
+            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
+            slots: None,
+            q: None,
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let (min, max) = (p.get("min"), p.get("max"));
+        if min >= max {
+            return Err(BuildError::BadParameter {
+                component: name.into(),
+                param: "max".into(),
+                value: max,
+                expected: format!("a value above min = {min}"),
+            });
+        }
+        Ok(Self::new(name, p.get("kp"), p.get("ki"), min, max))
+    }
+    /// The region the unclamped output `v` calls for (the integral is
+    /// frozen while the output sits on a limit).
+    fn region_of(&self, v: f64) -> i8 {
+        if v > self.max {
+            1
+        } else if v < self.min {
+            -1
+        } else {
+            0
+        }
+    }
+}
+
+impl Component for Pi {
+    named!();
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_PI
+    }
+    fn internals(&self) -> &[InternalDecl] {
+        &PI_STATE
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(1)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (e, y, x) = (s.terminal(0), s.terminal(1), s.internal(0));
+        self.u = (e, y, x);
+        self.slots = Some([s.slot(y, y), s.slot(y, e), s.slot(y, x), s.slot(x, x), s.slot(x, e)]);
+        self.q = Some(s.linear_state("integral", 1e-12, &[(x, 1.0)]));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let s = self.slots.expect("set up");
+        let (_, y, x) = self.u;
+        let xv = l.x(x);
+        let (qd, a0) = l.integrate(self.q.expect("set up"), xv);
+        // Output row.
+        l.add_g(s[0], 1.0);
+        match self.region {
+            0 => {
+                l.add_g(s[1], -self.kp);
+                l.add_g(s[2], -1.0);
+            }
+            1 => l.add_b(y, self.max),
+            _ => l.add_b(y, self.min),
+        }
+        // Integral row: dx/dt = ki·e inside the limits, 0 on them; at the
+        // operating point x holds its value (0).
+        if l.mode() == Mode::Tran && self.region == 0 {
+            l.add_g(s[3], a0);
+            l.add_g(s[4], -self.ki);
+            l.add_b(x, a0 * xv - qd);
+        } else if l.mode() == Mode::Tran {
+            l.add_g(s[3], a0);
+            l.add_b(x, a0 * xv - qd);
+        } else {
+            l.add_g(s[3], 1.0);
+        }
+        Ok(())
+    }
+    fn has_events(&self) -> bool {
+        true
+    }
+    fn event_time(&self, v: &View<'_>) -> Option<f64> {
+        let (e, _, x) = self.u;
+        let unclamped = |e: f64, x: f64| self.kp * e + x;
+        let (v0, v1) = (unclamped(v.x_prev(e), v.x_prev(x)), unclamped(v.x(e), v.x(x)));
+        let next = self.region_of(v1);
+        if next == self.region {
+            return None;
+        }
+        let thr = match (self.region, next) {
+            (_, 1) | (1, _) => self.max,
+            _ => self.min,
+        };
+        let f = if v1 != v0 {
+            ((thr - v0) / (v1 - v0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+    }
+    fn has_accept(&self) -> bool {
+        true
+    }
+    fn accept(&mut self, a: &mut Accept<'_>) {
+        let (e, _, x) = self.u;
+        let v = a.view();
+        let next = self.region_of(self.kp * v.x(e) + v.x(x));
+        if next != self.region {
+            self.region = next;
+            a.discontinuity();
+        }
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &PI_Q
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        match k {
+            0 => v.x(self.u.1),
+            _ => v.x(self.u.2),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Sensors and actuators, one type per domain from one implementation.
+
+/// What a [`Transducer`] does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// `y = x(a)`: terminals `a`, `y`.
+    AcrossSensor,
+    /// In line between `a` and `b` (no across drop), `y` = the through
+    /// variable: terminals `a`, `b`, `y`; internal: the through variable.
+    ThroughSensor,
+    /// A through variable `k·u` leaves `a`'s node and enters `b`'s:
+    /// terminals `u`, `a`, `b`.
+    ThroughActuator,
+    /// `x(a) − x(b) = k·u`: terminals `u`, `a`, `b`; internal: its through.
+    AcrossActuator,
+}
+
+/// A sensor or an actuator of one domain.
+#[derive(Debug, Clone)]
+pub struct Transducer {
+    name: String,
+    info: &'static ComponentInfo,
+    kind: Kind,
+    k: f64,
+    u: Vec<Unknown>,
+    slots: Vec<Slot>,
+}
+
+static K_P: [ParamSpec; 1] = [ParamSpec::new(
+    "k",
+    "1",
+    Default::Value(1.0),
+    "gain from the signal to the physical value",
+)];
+static NO_P: [ParamSpec; 0] = [];
+
+const Q_SENSOR: [QuantityDecl; 1] = [QuantityDecl {
+    name: "y",
+    unit: "1",
+    doc: "the measured value",
+}];
+const Q_ACTUATOR: [QuantityDecl; 1] = [QuantityDecl {
+    name: "value",
+    unit: "1",
+    doc: "the imposed value k·u",
+}];
+
+macro_rules! transducers {
+    ($($konst:ident, $kind:ident, $tname:literal, $doc:literal, [$($term:literal: $dom:ident),*], $internal:expr;)*) => {
+        impl Transducer {
+            $(
+                #[doc = $doc]
+                pub const $konst: ComponentInfo = ComponentInfo {
+                    type_name: $tname,
+                    letter: None,
+                    doc: $doc,
+                    terminals: &[$(TerminalDecl::new($term, Domain::$dom)),*],
+                    params: if matches!(Kind::$kind, Kind::AcrossSensor | Kind::ThroughSensor) { &NO_P } else { &K_P },
+                    quantities: if matches!(Kind::$kind, Kind::AcrossSensor | Kind::ThroughSensor) { &Q_SENSOR } else { &Q_ACTUATOR },
+                };
+            )*
+            /// Every sensor and actuator type, with its kind and internals.
+            fn table() -> &'static [(&'static ComponentInfo, Kind, &'static [InternalDecl])] {
+                &[$((&Transducer::$konst, Kind::$kind, $internal)),*]
+            }
+        }
+    };
+}
+
+const I_E: [InternalDecl; 1] = [InternalDecl {
+    name: "i",
+    nature: Nature::through(Domain::Electrical),
+}];
+const I_R: [InternalDecl; 1] = [InternalDecl {
+    name: "tau",
+    nature: Nature::through(Domain::Rotational),
+}];
+const I_T: [InternalDecl; 1] = [InternalDecl {
+    name: "f",
+    nature: Nature::through(Domain::Translational),
+}];
+const I_H: [InternalDecl; 1] = [InternalDecl {
+    name: "q",
+    nature: Nature::through(Domain::Thermal),
+}];
+
+transducers! {
+    VOLTAGE_SENSOR, AcrossSensor, "voltage_sensor", "signal y = v(a)", ["a": Electrical, "y": Signal], &[];
+    SPEED_SENSOR, AcrossSensor, "speed_sensor", "signal y = ω(a)", ["a": Rotational, "y": Signal], &[];
+    VELOCITY_SENSOR, AcrossSensor, "velocity_sensor", "signal y = v(a)", ["a": Translational, "y": Signal], &[];
+    TEMPERATURE_SENSOR, AcrossSensor, "temperature_sensor", "signal y = T(a)", ["a": Thermal, "y": Signal], &[];
+    CURRENT_SENSOR, ThroughSensor, "current_sensor", "in line from a to b: signal y = the current from a to b", ["a": Electrical, "b": Electrical, "y": Signal], &I_E;
+    TORQUE_SENSOR, ThroughSensor, "torque_sensor", "in line from a to b: signal y = the torque from a to b", ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
+    FORCE_SENSOR, ThroughSensor, "force_sensor", "in line from a to b: signal y = the force from a to b", ["a": Translational, "b": Translational, "y": Signal], &I_T;
+    HEAT_FLOW_SENSOR, ThroughSensor, "heat_flow_sensor", "in line from a to b: signal y = the heat flow from a to b", ["a": Thermal, "b": Thermal, "y": Signal], &I_H;
+    CURRENT_ACTUATOR, ThroughActuator, "current_actuator", "current k·u from a through it to b", ["u": Signal, "a": Electrical, "b": Electrical], &[];
+    TORQUE_ACTUATOR, ThroughActuator, "torque_actuator", "torque k·u leaving a's node, entering b's", ["u": Signal, "a": Rotational, "b": Rotational], &[];
+    FORCE_ACTUATOR, ThroughActuator, "force_actuator", "force k·u leaving a's node, entering b's", ["u": Signal, "a": Translational, "b": Translational], &[];
+    HEAT_FLOW_ACTUATOR, ThroughActuator, "heat_flow_actuator", "heat flow k·u leaving a's node, entering b's", ["u": Signal, "a": Thermal, "b": Thermal], &[];
+    VOLTAGE_ACTUATOR, AcrossActuator, "voltage_actuator", "v(a) − v(b) = k·u", ["u": Signal, "a": Electrical, "b": Electrical], &I_E;
+    SPEED_ACTUATOR, AcrossActuator, "speed_actuator", "ω(a) − ω(b) = k·u", ["u": Signal, "a": Rotational, "b": Rotational], &I_R;
+    VELOCITY_ACTUATOR, AcrossActuator, "velocity_actuator", "v(a) − v(b) = k·u", ["u": Signal, "a": Translational, "b": Translational], &I_T;
+    TEMPERATURE_ACTUATOR, AcrossActuator, "temperature_actuator", "T(a) − T(b) = k·u", ["u": Signal, "a": Thermal, "b": Thermal], &I_H;
+}
+
+impl Transducer {
+    /// The transducer of type `info` (one of this type's constants).
+    pub fn new(name: &str, info: &'static ComponentInfo, k: f64) -> Self {
+        let kind = Self::table()
+            .iter()
+            .find(|(i, _, _)| i.type_name == info.type_name)
+            .map(|e| e.1)
+            .expect("a transducer type");
+        Transducer {
+            name: name.into(),
+            info,
+            kind,
+            k,
+            u: Vec::new(),
+            slots: Vec::new(),
+        }
+    }
+    /// Every sensor and actuator type.
+    pub fn types() -> impl Iterator<Item = &'static ComponentInfo> {
+        Self::table().iter().map(|e| e.0)
+    }
+    /// From resolved parameters, for type `info`.
+    pub fn from_params(name: &str, info: &'static ComponentInfo, p: &ParamValues) -> Result<Self, BuildError> {
+        let k = if info.params.is_empty() { 1.0 } else { p.get("k") };
+        Ok(Self::new(name, info, k))
+    }
+    fn internal(&self) -> &'static [InternalDecl] {
+        Self::table()
+            .iter()
+            .find(|e| e.1 == self.kind && e.0.type_name == self.info.type_name)
+            .map_or(&[], |e| e.2)
+    }
+}
+
+impl Component for Transducer {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        self.info.terminals
+    }
+    fn internals(&self) -> &[InternalDecl] {
+        self.internal()
+    }
+    fn topology(&self) -> Vec<Branch> {
+        match self.kind {
+            Kind::AcrossSensor => drives(1),
+            Kind::ThroughSensor => vec![
+                Branch::new(0, 1, BranchKind::AcrossSource),
+                Branch::new(2, Branch::REFERENCE, BranchKind::AcrossSource),
+            ],
+            Kind::ThroughActuator => vec![Branch::new(1, 2, BranchKind::ThroughSource)],
+            Kind::AcrossActuator => vec![Branch::new(1, 2, BranchKind::AcrossSource)],
+        }
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let t: Vec<Unknown> = (0..self.info.terminals.len()).map(|k| s.terminal(k)).collect();
+        match self.kind {
+            Kind::AcrossSensor => {
+                let (a, y) = (t[0], t[1]);
+                self.slots = vec![s.slot(y, y), s.slot(y, a)];
+            }
+            Kind::ThroughSensor => {
+                let (a, b, y, j) = (t[0], t[1], t[2], s.internal(0));
+                self.slots = vec![
+                    s.slot(a, j),
+                    s.slot(b, j),
+                    s.slot(j, a),
+                    s.slot(j, b),
+                    s.slot(y, y),
+                    s.slot(y, j),
+                ];
+                self.u = vec![a, b, y, j];
+                return Ok(());
+            }
+            Kind::ThroughActuator => {
+                let (u, a, b) = (t[0], t[1], t[2]);
+                self.slots = vec![s.slot(a, u), s.slot(b, u)];
+            }
+            Kind::AcrossActuator => {
+                let (u, a, b, j) = (t[0], t[1], t[2], s.internal(0));
+                self.slots = vec![s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, u)];
+                self.u = vec![u, a, b, j];
+                return Ok(());
+            }
+        }
+        self.u = t;
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let s = &self.slots;
+        let g: &[f64] = match self.kind {
+            Kind::AcrossSensor => &[1.0, -1.0],
+            Kind::ThroughSensor => &[1.0, -1.0, 1.0, -1.0, 1.0, -1.0],
+            Kind::ThroughActuator => &[self.k, -self.k],
+            Kind::AcrossActuator => &[1.0, -1.0, 1.0, -1.0, -self.k],
+        };
+        for (slot, v) in s.iter().zip(g) {
+            l.add_g(*slot, *v);
+        }
+        Ok(())
+    }
+    fn needs_rhs_load(&self) -> bool {
+        false
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        self.info.quantities
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        match self.kind {
+            Kind::AcrossSensor => v.x(self.u[1]),
+            Kind::ThroughSensor => v.x(self.u[2]),
+            Kind::ThroughActuator | Kind::AcrossActuator => self.k * v.x(self.u[0]),
+        }
+    }
+}

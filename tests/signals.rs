@@ -1,0 +1,123 @@
+//! Control blocks solved with the physics, against analytic results.
+
+mod common;
+
+use common::*;
+use rcfsim::core::prelude::*;
+use rcfsim::lib::machines::DcMachine;
+use rcfsim::lib::signals::{Constant, Dynamic, Linear, Pi, Step, Transducer};
+
+fn lag() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(Step::new("S1", 0.1, 0.0, 2.0), &["u"]).unwrap();
+    c.add(Dynamic::first_order("F1", 3.0, 0.5), &["u", "y"]).unwrap();
+    c
+}
+
+/// First-order lag step response `y = 6·(1 − e^{−(t−0.1)/0.5})` with every
+/// method, at its order (the step is a breakpoint, landed on exactly).
+#[test]
+fn first_order_lag_step_response() {
+    let f = Fixture {
+        name: "first-order lag",
+        build: lag,
+        probes: vec!["v(y)"],
+        exact: Box::new(|t| {
+            vec![if t <= 0.1 {
+                0.0
+            } else {
+                6.0 * (1.0 - (-(t - 0.1) / 0.5).exp())
+            }]
+        }),
+        tstop: 3.0,
+        h: 2e-3,
+        uic: false,
+    };
+    for m in Method::ALL {
+        let (p, errs) = observed_order(&f, m);
+        println!(
+            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
+            errs[0], errs[1], errs[2]
+        );
+        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
+    }
+}
+
+/// An integrator of a constant is a ramp, which every method integrates
+/// exactly: `y = y0 + k·c·t` to round-off.
+#[test]
+fn integrator_of_a_constant_is_an_exact_ramp() {
+    for m in Method::ALL {
+        let mut c = Circuit::new();
+        c.add(Constant::new("C1", 0.5), &["u"]).unwrap();
+        c.add(Dynamic::integrator("I1", 4.0, 1.0), &["u", "y"]).unwrap();
+        let mut sim = c
+            .build(Options {
+                method: m,
+                ..Options::default()
+            })
+            .unwrap();
+        let cols = vec![sim.column("v(y)").unwrap()];
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(0.01, 2.0), &cols, &mut s).unwrap();
+        let y = s.column("v(y)").unwrap();
+        for (t, v) in s.time.iter().zip(&y) {
+            assert!((v - (1.0 + 2.0 * t)).abs() < 1e-12, "{m} at {t}: {v}");
+        }
+    }
+}
+
+/// Motor speed loop: a speed reference ramping at 50 rad/s², the error
+/// through a PI with a ±24 V limit, a voltage actuator on a DC motor, and
+/// a speed sensor closing the loop. With the PI on this type-0 plant the
+/// loop is of type 1, so the ramp is tracked with a constant lag
+/// `e∞ = rate / (ki·G(0))`, `G(0) = k/(k² + R·B)` (the motor's static
+/// speed per volt); the limit holds and the integral does not wind up.
+#[test]
+fn pi_speed_loop_tracks_a_ramp() {
+    let (r, l, k, j, b) = (1.0, 5e-3, 0.1, 1e-4, 1e-5);
+    let (kp, ki, rate) = (0.5, 20.0, 50.0);
+    let mut c = Circuit::new();
+    c.add(Constant::new("Rate", rate), &["rate"]).unwrap();
+    c.add(Dynamic::integrator("Ref", 1.0, 0.0), &["rate", "ref"]).unwrap();
+    c.add(Linear::sum("Err", 1.0, -1.0), &["ref", "meas", "e"]).unwrap();
+    c.add(Pi::new("Pi1", kp, ki, -24.0, 24.0), &["e", "cmd"]).unwrap();
+    c.add(
+        Transducer::new("Drive", &Transducer::VOLTAGE_ACTUATOR, 1.0),
+        &["cmd", "a", "0"],
+    )
+    .unwrap();
+    c.add(DcMachine::new("M1", r, l, k, j, b), &["a", "0", "shaft"])
+        .unwrap();
+    c.add(
+        Transducer::new("Tach", &Transducer::SPEED_SENSOR, 1.0),
+        &["shaft", "meas"],
+    )
+    .unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols = vec![sim.column("v(e)").unwrap(), sim.column("v(cmd)").unwrap()];
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(1e-4, 3.0), &cols, &mut s).unwrap();
+    let e = s.column("v(e)").unwrap();
+    let cmd = s.column("v(cmd)").unwrap();
+    let g0 = k / (k * k + r * b);
+    let e_inf = rate / (ki * g0);
+    let last = *e.last().unwrap();
+    println!("tracking error at 3 s: {last:.6} rad/s, analytic {e_inf:.6}");
+    // The loop's slowest pole decays within a second: 1e-4 relative at 3 s.
+    assert!((last - e_inf).abs() < 1e-4 * e_inf.abs().max(1e-3), "{last} vs {e_inf}");
+    assert!(cmd.iter().all(|v| v.abs() <= 24.0 + 1e-9), "the output limit holds");
+}
+
+/// Gain and sum at the operating point: y = 2·(3·u1 − u2).
+#[test]
+fn gain_and_sum_algebra() {
+    let mut c = Circuit::new();
+    c.add(Constant::new("A", 1.5), &["u1"]).unwrap();
+    c.add(Constant::new("B", 0.25), &["u2"]).unwrap();
+    c.add(Linear::sum("S", 3.0, -1.0), &["u1", "u2", "s"]).unwrap();
+    c.add(Linear::gain("G", 2.0), &["s", "y"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    assert!((sim.node_value("y").unwrap() - 2.0 * (4.5 - 0.25)).abs() < 1e-12);
+}
