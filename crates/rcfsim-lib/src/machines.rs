@@ -153,8 +153,15 @@ impl Component for DcMachine {
         &CURRENT
     }
     fn topology(&self) -> Vec<Branch> {
+        // The armature is R in series with L and the back-EMF: a path at
+        // the operating point unless R = 0.
+        let armature = if self.r > 0.0 {
+            BranchKind::Conductive
+        } else {
+            BranchKind::Inductive
+        };
         vec![
-            Branch::new(0, 1, BranchKind::Inductive),
+            Branch::new(0, 1, armature),
             Branch::new(2, Branch::REFERENCE, BranchKind::Capacitive),
         ]
     }
