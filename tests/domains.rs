@@ -171,3 +171,73 @@ fn thermal_steady_state_rise_is_power_over_conductance() {
     assert!((t - 350.0).abs() < 350.0 * 1e-9, "{t}");
     assert!((q - 100.0).abs() < 1e-6, "the conductor carries the whole 100 W: {q}");
 }
+
+/// Ideal gear, ratio 4, η = 0.9: driven at flange_a the load receives η of
+/// the power; driven at flange_b, flange_a receives η of it (the
+/// efficiency is lost in the direction the power flows).
+#[test]
+fn gear_loses_power_in_the_direction_it_flows() {
+    use rcfsim::lib::rotational::{Damper, Gear, SpeedSource, TorqueSource};
+    // Forward: 100 rad/s imposed at a, damper 0.5 at b.
+    let mut c = Circuit::new();
+    c.add(SpeedSource::new("W1", 100.0), &["a", "0"]).unwrap();
+    c.add(Gear::new("G1", 4.0, 0.9), &["a", "b"]).unwrap();
+    c.add(Damper::new("D1", 0.5).unwrap(), &["b", "0"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let p_in = sim.probe(&sim.column("g1.p").unwrap());
+    let p_load = sim.probe(&sim.column("d1.p").unwrap());
+    assert!((p_load - 312.5).abs() < 1e-9, "{p_load}");
+    // 1e-9: the operating point's gmin (1e-12 per node) perturbs at 1e-12.
+    assert!((p_load / p_in - 0.9).abs() < 1e-9, "forward: {p_load} / {p_in}");
+    // Reverse: 10 N·m into b, damper 0.01 at a.
+    let mut c = Circuit::new();
+    c.add(TorqueSource::new("T1", 10.0), &["0", "b"]).unwrap();
+    c.add(Gear::new("G1", 4.0, 0.9), &["a", "b"]).unwrap();
+    c.add(Damper::new("D1", 0.01).unwrap(), &["a", "0"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let wb = sim.node_value("b").unwrap();
+    assert!((wb - 56.25).abs() < 1e-6, "ω_b = 10·η/(ratio²·d) = 56.25: {wb}");
+    let p_a = sim.probe(&sim.column("d1.p").unwrap());
+    assert!((p_a / (10.0 * wb) - 0.9).abs() < 1e-9, "reverse: {p_a}");
+}
+
+/// A spin-up through a lossy gear, then a coast-down that reverses the
+/// power flow (the load inertia drives the input): the direction changes
+/// at a located event and the energy balance still closes to 1e-6.
+#[test]
+fn gear_power_reversal_closes_the_energy_balance() {
+    use rcfsim::lib::rotational::{Damper, Gear, Inertia};
+    use rcfsim::lib::signals::{Step, Transducer};
+    let mut c = Circuit::new();
+    c.add(Step::new("S1", 0.5, 5.0, 0.0), &["u"]).unwrap();
+    c.add(
+        Transducer::new("T1", &Transducer::TORQUE_ACTUATOR, 1.0),
+        &["u", "0", "a"],
+    )
+    .unwrap();
+    c.add(Inertia::new("Ja", 0.01, None).unwrap(), &["a"]).unwrap();
+    c.add(Damper::new("Da", 0.02).unwrap(), &["a", "0"]).unwrap();
+    c.add(Gear::new("G1", 3.0, 0.85), &["a", "b"]).unwrap();
+    c.add(Inertia::new("Jb", 0.5, None).unwrap(), &["b"]).unwrap();
+    let mut sim = c
+        .build(Options {
+            energy: true,
+            ..Options::default()
+        })
+        .unwrap();
+    let cols = vec![sim.column("g1.p").unwrap()];
+    let mut s = rcfsim::core::record::MemorySink::default();
+    let st = sim.tran(&TranSpec::fixed(1e-4, 1.5).uic(), &cols, &mut s).unwrap();
+    let p = s.column("g1.p").unwrap();
+    assert!(
+        p.iter().any(|&x| x > 1.0) && p.iter().any(|&x| x < -0.1),
+        "the power must reverse"
+    );
+    assert!(st.events >= 1, "{st:?}");
+    let l = sim.ledger().clone();
+    println!("{l:?} closure {:e}", l.closure_error());
+    // The actuator is a through source: its supplied power is in the ledger.
+    assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
+}

@@ -427,8 +427,10 @@ impl LinearSolver for DenseLu {
                 self.lu[(r, j)] = v;
             }
         }
-        // Scale-aware singularity test: a pivot below eps·max|A| is zero.
-        let amax = values[..p.nnz()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        // A zero pivot is singular; a tiny one is left to the check of the
+        // solution for non-finite values (a relative threshold misfires on
+        // the wide value ranges of short steps).
+
         let mem = self.factor_mem.as_mut().expect("analyze before factor");
         let _ = dense_lu::factor::lu_in_place(
             self.lu.as_mut(),
@@ -441,7 +443,7 @@ impl LinearSolver for DenseLu {
         self.factored = false;
         for j in 0..n {
             let d = self.lu[(j, j)];
-            if d.is_nan() || d.abs() <= amax * 1e-15 {
+            if d.is_nan() || d == 0.0 {
                 // Column j of U: report the original column of the pivot.
                 return Err(FactorError::Singular { column: Some(j) });
             }

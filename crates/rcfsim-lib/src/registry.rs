@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 52] = [
+static ENTRIES: [Entry; 53] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -150,6 +150,10 @@ static ENTRIES: [Entry; 52] = [
     Entry {
         info: &crate::thermal::TemperatureSource::INFO,
         add: adder!(crate::thermal::TemperatureSource),
+    },
+    Entry {
+        info: &crate::rotational::Gear::INFO,
+        add: adder!(crate::rotational::Gear),
     },
     Entry {
         info: &crate::machines::DcMachine::INFO,

@@ -64,3 +64,182 @@ domain_element!(compliance Spring, "spring", "torsional spring: dτ/dt = c·(ω_
     param "c" "N*m/rad" "torsional stiffness", ic "N*m" "initial torque (with UIC)", abstol 1e-12, quantities Q_TWO);
 domain_element!(through_source TorqueSource, "torque_source", "ideal torque source: the torque leaves flange_a's node and enters flange_b's", TWO, "N*m", quantities Q_TWO);
 domain_element!(across_source SpeedSource, "speed_source", "ideal speed source: ω_a − ω_b = value; internal unknown: its torque", TWO, TORQUE, "rad/s", quantities Q_TWO);
+
+// ---------------------------------------------------------------------------
+
+use rcfsim_core::component::{Accept, Branch, BranchKind, Load, Setup, View};
+use rcfsim_core::error::{BuildError, ComponentError};
+use rcfsim_core::matrix::{Slot, Unknown};
+use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::Component;
+
+static GEAR_P: [ParamSpec; 2] = [
+    ParamSpec::new("ratio", "1", Default::Required, "speed ratio ω_a/ω_b").constraint(Constraint::Positive),
+    ParamSpec::new(
+        "eta",
+        "1",
+        Default::Value(1.0),
+        "efficiency, lost in the direction the power flows",
+    )
+    .constraint(Constraint::Range(1e-6, 1.0)),
+];
+const Q_GEAR: [QuantityDecl; 3] = [
+    QuantityDecl {
+        name: "tau",
+        unit: "N*m",
+        doc: "torque into flange_a",
+    },
+    QuantityDecl {
+        name: "p",
+        unit: "W",
+        doc: "power into flange_a",
+    },
+    QuantityDecl {
+        name: "loss",
+        unit: "W",
+        doc: "power lost, (1 − η)·|power in|",
+    },
+];
+
+/// Ideal gear `ω_a = ratio·ω_b` with an efficiency that loses power in the
+/// direction it flows: with `τ_a` the torque into flange_a,
+/// `τ_b = −ratio·τ_a·η` when power enters at a (`τ_a·ω_a > 0`) and
+/// `−ratio·τ_a/η` when it enters at b. The direction is a discrete state;
+/// its changes (power through zero) are located events.
+#[derive(Debug, Clone)]
+pub struct Gear {
+    name: String,
+    ratio: f64,
+    eta: f64,
+    forward: bool,
+    u: (Unknown, Unknown, Unknown),
+    slots: Option<[Slot; 4]>,
+}
+
+impl Gear {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "gear",
+        letter: None,
+        doc: "ideal gear ω_a = ratio·ω_b; efficiency η lost in the direction of the power flow",
+        terminals: &TWO,
+        params: &GEAR_P,
+        quantities: &Q_GEAR,
+    };
+    /// A gear.
+    pub fn new(name: &str, ratio: f64, eta: f64) -> Self {
+        Gear {
+            name: name.into(),
+            ratio,
+            eta,
+            forward: true,
+            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
+            slots: None,
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("ratio"), p.get("eta")))
+    }
+    fn factor(&self) -> f64 {
+        if self.forward {
+            self.eta
+        } else {
+            1.0 / self.eta
+        }
+    }
+    fn power_a(&self, v: &View<'_>) -> f64 {
+        v.x(self.u.2) * v.x(self.u.0)
+    }
+}
+
+impl Component for Gear {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        Self::INFO.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &TWO
+    }
+    fn internals(&self) -> &[InternalDecl] {
+        &TORQUE
+    }
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, 1, BranchKind::AcrossSource)]
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
+        self.u = (a, b, j);
+        self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b)]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let s = self.slots.expect("set up");
+        // Flange rows: τ_a into a, τ_b = −ratio·f·τ_a into b.
+        l.add_g(s[0], 1.0);
+        l.add_g(s[1], -self.ratio * self.factor());
+        // Kinematic row: ω_a − ratio·ω_b = 0.
+        l.add_g(s[2], 1.0);
+        l.add_g(s[3], -self.ratio);
+        Ok(())
+    }
+    fn needs_rhs_load(&self) -> bool {
+        false
+    }
+    fn has_events(&self) -> bool {
+        self.eta < 1.0
+    }
+    fn event_time(&self, v: &View<'_>) -> Option<f64> {
+        let p1 = self.power_a(v);
+        if (p1 > 0.0) == self.forward || p1 == 0.0 {
+            return None;
+        }
+        let p0 = v.x_prev(self.u.2) * v.x_prev(self.u.0);
+        let f = if p1 != p0 {
+            (p0 / (p0 - p1)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+    }
+    fn has_accept(&self) -> bool {
+        self.eta < 1.0
+    }
+    fn accept(&mut self, a: &mut Accept<'_>) {
+        let p = self.power_a(a.view());
+        if p != 0.0 && (p > 0.0) != self.forward {
+            self.forward = p > 0.0;
+            a.discontinuity();
+        }
+    }
+    fn settle(&mut self, v: &View<'_>) -> bool {
+        let p = self.power_a(v);
+        let f = p >= 0.0;
+        let changed = f != self.forward && p != 0.0;
+        if changed {
+            self.forward = f;
+        }
+        changed
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Q_GEAR
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let p = self.power_a(v);
+        match k {
+            0 => v.x(self.u.2),
+            1 => p,
+            _ => self.dissipated_power(v),
+        }
+    }
+    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+        // Power in at a minus power out at b: τ_a·ω_a + τ_b·ω_b.
+        let (wa, wb, ta) = (v.x(self.u.0), v.x(self.u.1), v.x(self.u.2));
+        ta * wa - self.ratio * self.factor() * ta * wb
+    }
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("ratio", self.ratio), ("eta", self.eta)]
+    }
+}

@@ -870,4 +870,13 @@ impl Component for Transducer {
             Kind::ThroughActuator | Kind::AcrossActuator => self.k * v.x(self.u[0]),
         }
     }
+    fn supplied_power(&self, v: &View<'_>) -> f64 {
+        match self.kind {
+            // k·u leaves a's node and enters b's.
+            Kind::ThroughActuator => self.k * v.x(self.u[0]) * v.across(self.u[2], self.u[1]),
+            // Its through variable j flows into a: it delivers −(x_a − x_b)·j.
+            Kind::AcrossActuator => -v.across(self.u[1], self.u[2]) * v.x(self.u[3]),
+            Kind::AcrossSensor | Kind::ThroughSensor => 0.0,
+        }
+    }
 }
