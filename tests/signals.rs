@@ -6,6 +6,7 @@ use common::*;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::machines::DcMachine;
 use rcfsim::lib::signals::{Constant, Dynamic, Linear, Pi, Step, Transducer};
+use std::path::Path;
 
 fn lag() -> Circuit {
     let mut c = Circuit::new();
@@ -120,4 +121,53 @@ fn gain_and_sum_algebra() {
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
     assert!((sim.node_value("y").unwrap() - 2.0 * (4.5 - 0.25)).abs() < 1e-12);
+}
+
+/// A 1-D table driven by a ramp returns the piecewise-linear interpolant,
+/// held beyond its ends; a 2-D table of the ADVISOR Li-ion OCV returns the
+/// data at its grid points and their bilinear blend between.
+#[test]
+fn lookup_tables_from_csv_files() {
+    use rcfsim::core::table::CsvData;
+    use rcfsim::lib::signals::Lookup;
+    let dir = std::env::temp_dir().join(format!("rcfsim-lut-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("curve.csv");
+    std::fs::write(&f, "u,y\n0,1\n1,3\n3,2\n").unwrap();
+    let t = CsvData::read(&f).unwrap().table1(None, None).unwrap();
+    let mut c = Circuit::new();
+    c.add(Constant::new("R", 1.0), &["r"]).unwrap();
+    c.add(Dynamic::integrator("I", 1.0, -1.0), &["r", "u"]).unwrap();
+    c.add(Lookup::one("L", t), &["u", "y"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols = vec![sim.column("v(u)").unwrap(), sim.column("v(y)").unwrap()];
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(0.05, 5.0), &cols, &mut s).unwrap();
+    let (u, y) = (s.column("v(u)").unwrap(), s.column("v(y)").unwrap());
+    let want = |u: f64| {
+        if u <= 0.0 {
+            1.0
+        } else if u <= 1.0 {
+            1.0 + 2.0 * u
+        } else if u <= 3.0 {
+            3.0 - 0.5 * (u - 1.0)
+        } else {
+            2.0
+        }
+    };
+    for (a, b) in u.iter().zip(&y) {
+        assert!((b - want(*a)).abs() < 1e-9, "y({a}) = {b}, want {}", want(*a));
+    }
+    let ocv = Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/data/li_cell_voc.csv");
+    let t2 = CsvData::read(&ocv).unwrap().table2("soc", "temp_c", "voc_v").unwrap();
+    let mut c = Circuit::new();
+    c.add(Constant::new("S", 0.55), &["soc"]).unwrap();
+    c.add(Constant::new("T", 25.0), &["temp"]).unwrap();
+    c.add(Lookup::two("OCV", t2.clone()), &["soc", "temp", "v"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let got = sim.node_value("v").unwrap();
+    assert!((got - t2.eval(0.55, 25.0).0).abs() < 1e-12);
+    assert!(got > 3.4 && got < 4.2, "a Li-ion cell's OCV: {got}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

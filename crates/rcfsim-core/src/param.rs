@@ -16,6 +16,10 @@ pub enum Constraint {
     NonNegative,
     /// Within `[lo, hi]`.
     Range(f64, f64),
+    /// A word or a quoted string, not a number (a column name).
+    Text,
+    /// A data file, relative to the deck line that names it.
+    File,
 }
 
 impl Constraint {
@@ -31,6 +35,8 @@ impl Constraint {
             Constraint::NonNegative => Err("a value ≥ 0".into()),
             Constraint::Range(lo, hi) if (lo..=hi).contains(&v) => Ok(()),
             Constraint::Range(lo, hi) => Err(format!("a value in [{lo}, {hi}]")),
+            Constraint::Text => Err("a name, not a number".into()),
+            Constraint::File => Err("a file name, not a number".into()),
         }
     }
 }
@@ -85,6 +91,10 @@ impl ParamSpec {
         self.constraint = c;
         self
     }
+    /// True for a text or file parameter.
+    pub fn is_text(&self) -> bool {
+        matches!(self.constraint, Constraint::Text | Constraint::File)
+    }
     /// True if `name` names this parameter.
     pub fn matches(&self, name: &str) -> bool {
         self.name.eq_ignore_ascii_case(name) || self.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))
@@ -113,6 +123,7 @@ pub struct ComponentInfo {
 pub struct ParamValues {
     specs: &'static [ParamSpec],
     values: Vec<Option<f64>>,
+    texts: Vec<Option<String>>,
     given: Vec<bool>,
 }
 
@@ -121,6 +132,53 @@ impl ParamValues {
     /// `component`: unknown names, bad values and missing required
     /// parameters are errors.
     pub fn resolve(specs: &'static [ParamSpec], component: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
+        Self::resolve_with_text(specs, component, given, &[])
+    }
+
+    /// [`ParamValues::resolve`] with text and file parameters too (file
+    /// names already resolved to paths by the caller).
+    pub fn resolve_with_text(
+        specs: &'static [ParamSpec],
+        component: &str,
+        given: &[(&str, f64)],
+        texts: &[(&str, String)],
+    ) -> Result<Self, BuildError> {
+        let mut text_vals: Vec<Option<String>> = vec![None; specs.len()];
+        for (name, t) in texts {
+            let k = specs
+                .iter()
+                .position(|s| s.matches(name))
+                .ok_or_else(|| BuildError::Reference {
+                    component: component.to_string(),
+                    message: format!(
+                        "unknown parameter '{name}'{} (parameters: {})",
+                        suggest(name, specs.iter().map(|s| s.name))
+                            .map(|s| format!(", did you mean '{s}'?"))
+                            .unwrap_or_default(),
+                        specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+                    ),
+                })?;
+            if !specs[k].is_text() {
+                return Err(BuildError::BadParameter {
+                    component: component.to_string(),
+                    param: specs[k].name.to_string(),
+                    value: f64::NAN,
+                    expected: format!("expected a number, not '{t}'"),
+                });
+            }
+            text_vals[k] = Some(t.clone());
+        }
+        let mut p = Self::resolve_numbers(specs, component, given, &text_vals)?;
+        p.texts = text_vals;
+        Ok(p)
+    }
+
+    fn resolve_numbers(
+        specs: &'static [ParamSpec],
+        component: &str,
+        given: &[(&str, f64)],
+        texts: &[Option<String>],
+    ) -> Result<Self, BuildError> {
         let mut values: Vec<Option<f64>> = specs
             .iter()
             .map(|s| match s.default {
@@ -156,7 +214,7 @@ impl ParamValues {
             is_given[k] = true;
         }
         for (k, s) in specs.iter().enumerate() {
-            if s.default == Default::Required && values[k].is_none() {
+            if s.default == Default::Required && values[k].is_none() && texts[k].is_none() {
                 return Err(BuildError::BadParameter {
                     component: component.to_string(),
                     param: s.name.to_string(),
@@ -168,6 +226,7 @@ impl ParamValues {
         Ok(ParamValues {
             specs,
             values,
+            texts: vec![None; specs.len()],
             given: is_given,
         })
     }
@@ -189,9 +248,15 @@ impl ParamValues {
         self.values[self.idx(name)]
     }
 
+    /// A text or file parameter (a file as a path).
+    pub fn text(&self, name: &str) -> Option<&str> {
+        self.texts[self.idx(name)].as_deref()
+    }
+
     /// True when the user gave the parameter.
     pub fn given(&self, name: &str) -> bool {
-        self.given[self.idx(name)]
+        let k = self.idx(name);
+        self.given[k] || self.texts[k].is_some()
     }
 }
 

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 53] = [
+static ENTRIES: [Entry; 55] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -189,6 +189,18 @@ static ENTRIES: [Entry; 53] = [
         info: &crate::signals::Dynamic::FIRST_ORDER,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(crate::signals::Dynamic::first_order_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Lookup::ONE,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add_boxed(Box::new(crate::signals::Lookup::one_from_params(n, p)?), nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Lookup::TWO,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add_boxed(Box::new(crate::signals::Lookup::two_from_params(n, p)?), nodes)
         }),
     },
     Entry {

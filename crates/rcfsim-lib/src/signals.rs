@@ -40,6 +40,7 @@ struct Row {
     y: Option<Unknown>,
     diag: Option<Slot>,
     inputs: Vec<Slot>,
+    input_unknowns: Vec<Unknown>,
 }
 
 impl Row {
@@ -48,6 +49,7 @@ impl Row {
             y: Some(y),
             diag: Some(s.slot(y, y)),
             inputs: inputs.iter().map(|&u| s.slot(y, u)).collect(),
+            input_unknowns: inputs.to_vec(),
         }
     }
     fn y(&self) -> Unknown {
@@ -878,5 +880,195 @@ impl Component for Transducer {
             Kind::AcrossActuator => -v.across(self.u[1], self.u[2]) * v.x(self.u[3]),
             Kind::AcrossSensor | Kind::ThroughSensor => 0.0,
         }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Lookup tables from CSV data files.
+
+use rcfsim_core::table::{CsvData, Extrapolation, Table1, Table2};
+
+static LUT1_P: [ParamSpec; 4] = [
+    ParamSpec::new(
+        "file",
+        "path",
+        Default::Required,
+        "CSV data file (header line, then rows)",
+    )
+    .constraint(Constraint::File),
+    ParamSpec::new("x", "column", Default::Unset, "input column (default: the first)").constraint(Constraint::Text),
+    ParamSpec::new("y", "column", Default::Unset, "output column (default: the second)").constraint(Constraint::Text),
+    ParamSpec::new(
+        "extrapolate",
+        "0|1",
+        Default::Value(0.0),
+        "1: continue the end segments; 0: hold the end values",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
+];
+static LUT2_P: [ParamSpec; 5] = [
+    ParamSpec::new(
+        "file",
+        "path",
+        Default::Required,
+        "CSV data file covering a complete (x, y) grid",
+    )
+    .constraint(Constraint::File),
+    ParamSpec::new("x", "column", Default::Required, "first input column").constraint(Constraint::Text),
+    ParamSpec::new("y", "column", Default::Required, "second input column").constraint(Constraint::Text),
+    ParamSpec::new("z", "column", Default::Required, "output column").constraint(Constraint::Text),
+    ParamSpec::new(
+        "extrapolate",
+        "0|1",
+        Default::Value(0.0),
+        "1: continue the edge cells; 0: hold the edge values",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
+];
+
+enum Map {
+    One(Table1),
+    Two(Table2),
+}
+
+impl std::fmt::Debug for Map {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Map::One(_) => "Table1",
+            Map::Two(_) => "Table2",
+        })
+    }
+}
+
+/// `y = f(u)` or `y = f(u1, u2)` by linear (bilinear) interpolation in a
+/// table from a CSV file; linearised for Newton with the table's slopes.
+#[derive(Debug)]
+pub struct Lookup {
+    name: String,
+    info: &'static ComponentInfo,
+    map: Map,
+    row: Row,
+}
+
+fn table_error(name: &str, e: rcfsim_core::table::TableError) -> BuildError {
+    BuildError::Reference {
+        component: name.into(),
+        message: e.to_string(),
+    }
+}
+
+impl Lookup {
+    /// `lookup1d`.
+    pub const ONE: ComponentInfo = ComponentInfo {
+        type_name: "lookup1d",
+        letter: None,
+        doc: "1-D lookup table y = f(u) from a CSV file, linear interpolation",
+        terminals: &T_SISO,
+        params: &LUT1_P,
+        quantities: &Y,
+    };
+    /// `lookup2d`.
+    pub const TWO: ComponentInfo = ComponentInfo {
+        type_name: "lookup2d",
+        letter: None,
+        doc: "2-D lookup table y = f(u1, u2) from a CSV file, bilinear interpolation",
+        terminals: &T_MISO,
+        params: &LUT2_P,
+        quantities: &Y,
+    };
+    /// A 1-D table block.
+    pub fn one(name: &str, t: Table1) -> Self {
+        Lookup {
+            name: name.into(),
+            info: &Self::ONE,
+            map: Map::One(t),
+            row: Row::default(),
+        }
+    }
+    /// A 2-D table block.
+    pub fn two(name: &str, t: Table2) -> Self {
+        Lookup {
+            name: name.into(),
+            info: &Self::TWO,
+            map: Map::Two(t),
+            row: Row::default(),
+        }
+    }
+    /// `lookup1d` from resolved parameters (reads the file).
+    pub fn one_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let path = p.text("file").unwrap_or_default();
+        let data = CsvData::read(std::path::Path::new(path)).map_err(|e| table_error(name, e))?;
+        let mut t = data
+            .table1(p.text("x"), p.text("y"))
+            .map_err(|e| table_error(name, e))?;
+        if p.get("extrapolate") >= 0.5 {
+            t.extrapolation = Extrapolation::Linear;
+        }
+        Ok(Self::one(name, t))
+    }
+    /// `lookup2d` from resolved parameters (reads the file).
+    pub fn two_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let path = p.text("file").unwrap_or_default();
+        let data = CsvData::read(std::path::Path::new(path)).map_err(|e| table_error(name, e))?;
+        let col = |k: &str| p.text(k).unwrap_or_default();
+        let mut t = data
+            .table2(col("x"), col("y"), col("z"))
+            .map_err(|e| table_error(name, e))?;
+        if p.get("extrapolate") >= 0.5 {
+            t.extrapolation = Extrapolation::Linear;
+        }
+        Ok(Self::two(name, t))
+    }
+}
+
+impl Component for Lookup {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        self.info.terminals
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(self.info.terminals.len() - 1)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let n = self.info.terminals.len() - 1;
+        let inputs: Vec<Unknown> = (0..n).map(|i| s.terminal(i)).collect();
+        self.row = Row::reserve(s, s.terminal(n), &inputs);
+        Ok(())
+    }
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        // y − f(u) = 0, linearised: y − f'(u₀)·u = f(u₀) − f'(u₀)·u₀.
+        let y = self.row.y();
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        match &self.map {
+            Map::One(t) => {
+                let u0 = l.x(self.row.input_unknowns[0]);
+                let (f, d) = t.eval(u0);
+                l.add_g(self.row.inputs[0], -d);
+                l.add_b(y, f - d * u0);
+            }
+            Map::Two(t) => {
+                let (u1, u2) = (self.row.input_unknowns[0], self.row.input_unknowns[1]);
+                let (a, b) = (l.x(u1), l.x(u2));
+                let (f, dx, dy) = t.eval(a, b);
+                l.add_g(self.row.inputs[0], -dx);
+                l.add_g(self.row.inputs[1], -dy);
+                l.add_b(y, f - dx * a - dy * b);
+            }
+        }
+        Ok(())
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
     }
 }

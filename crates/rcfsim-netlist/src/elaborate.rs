@@ -1198,9 +1198,32 @@ impl<'d> Elab<'d> {
             .iter()
             .map(|v| self.node(&v.text, v.span, prefix, nodes))
             .collect();
+        // Text and file parameters (a column name, a data file) are taken
+        // as written; files are resolved relative to this line's file.
+        let mut texts: Vec<(String, String)> = Vec::new();
+        let mut numeric: Vec<&Arg> = Vec::new();
+        for a in rest {
+            if let Arg::Pair(pr) = a {
+                if let Some(spec) = info.params.iter().find(|s| s.matches(&pr.key)) {
+                    if spec.is_text() {
+                        let text = pr.value.text.clone();
+                        let text = if spec.constraint == rcfsim_core::param::Constraint::File {
+                            self.data_path(&text, pr.span).to_string_lossy().into_owned()
+                        } else {
+                            text
+                        };
+                        texts.push((spec.name.to_string(), text));
+                        continue;
+                    }
+                }
+            }
+            numeric.push(a);
+        }
         let mut given = model_params;
-        given.extend(self.pairs(rest, scope, &el.name)?);
-        let p = self.resolve(info, name, &given, el.span)?;
+        given.extend(self.pairs(&numeric, scope, &el.name)?);
+        let g: Vec<(&str, f64)> = given.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        let t: Vec<(&str, String)> = texts.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        let p = ParamValues::resolve_with_text(info.params, name, &g, &t).map_err(|e| at(el.span, e.to_string()))?;
         let refs: Vec<&str> = n.iter().map(String::as_str).collect();
         add(&mut self.circuit, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
         self.comp_spans.push(el.span);
