@@ -171,3 +171,113 @@ fn lookup_tables_from_csv_files() {
     assert!(got > 3.4 && got < 4.2, "a Li-ion cell's OCV: {got}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Saturation clips a sine exactly; a product squares it.
+#[test]
+fn saturation_and_product() {
+    use rcfsim::core::param::ParamValues;
+    use rcfsim::lib::signals::Nonlinear;
+    let sat = ParamValues::resolve(Nonlinear::SATURATION.params, "S", &[("min", -0.5), ("max", 0.8)]).unwrap();
+    let none = ParamValues::resolve(Nonlinear::PRODUCT.params, "P", &[]).unwrap();
+    let mut c = Circuit::new();
+    c.add(Constant::new("W", 2.0 * std::f64::consts::PI), &["w"]).unwrap();
+    // u = sin(2πt) as the output of a harmonic oscillator made of two integrators.
+    c.add(Dynamic::integrator("I1", 1.0, 0.0), &["cw", "s"]).unwrap();
+    c.add(Dynamic::integrator("I2", 1.0, 1.0), &["ms", "c"]).unwrap();
+    c.add(
+        Nonlinear::from_params("P1", &Nonlinear::PRODUCT, &none).unwrap(),
+        &["c", "w", "cw"],
+    )
+    .unwrap();
+    c.add(Linear::gain("Neg", -1.0), &["sw", "ms"]).unwrap();
+    c.add(
+        Nonlinear::from_params("P2", &Nonlinear::PRODUCT, &none).unwrap(),
+        &["s", "w", "sw"],
+    )
+    .unwrap();
+    c.add(
+        Nonlinear::from_params("S1", &Nonlinear::SATURATION, &sat).unwrap(),
+        &["s", "clipped"],
+    )
+    .unwrap();
+    c.add(
+        Nonlinear::from_params("Sq", &Nonlinear::PRODUCT, &none).unwrap(),
+        &["s", "s", "sq"],
+    )
+    .unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols = vec![
+        sim.column("v(s)").unwrap(),
+        sim.column("v(clipped)").unwrap(),
+        sim.column("v(sq)").unwrap(),
+    ];
+    let mut out = MemorySink::default();
+    sim.tran(&TranSpec::fixed(1e-3, 2.0), &cols, &mut out).unwrap();
+    let (s, cl, sq) = (
+        out.column("v(s)").unwrap(),
+        out.column("v(clipped)").unwrap(),
+        out.column("v(sq)").unwrap(),
+    );
+    for (t, &x) in out.time.iter().zip(&s) {
+        // Trapezoidal phase error at 1000 steps per period: ~(ωh)²/12·ωt ≈ 4e-5.
+        assert!(
+            (x - (2.0 * std::f64::consts::PI * t).sin()).abs() < 2e-4,
+            "sin at {t}: {x}"
+        );
+    }
+    for k in 0..s.len() {
+        assert!((cl[k] - s[k].clamp(-0.5, 0.8)).abs() < 1e-9, "clip at {k}");
+        assert!((sq[k] - s[k] * s[k]).abs() < 1e-9, "square at {k}");
+    }
+}
+
+/// A thermostat: a relay switches a 200 W heater on when the block falls
+/// 2 K below 313.15 K and off 2 K above it. The switching instants are
+/// located events, so once in the band the temperature stays within it to
+/// the event tolerance.
+#[test]
+fn relay_thermostat_holds_the_band() {
+    use rcfsim::core::param::ParamValues;
+    use rcfsim::lib::signals::Nonlinear;
+    use rcfsim::lib::thermal::{Convection, HeatCapacitor, TemperatureSource};
+    let relay = ParamValues::resolve(
+        Nonlinear::RELAY.params,
+        "R",
+        &[("on", 2.0), ("off", -2.0), ("high", 200.0), ("low", 0.0)],
+    )
+    .unwrap();
+    let mut c = Circuit::new();
+    c.add(HeatCapacitor::new("C1", 1000.0, Some(293.15)).unwrap(), &["block"])
+        .unwrap();
+    c.add(Convection::new("H1", 2.0).unwrap(), &["block", "amb"]).unwrap();
+    c.add(TemperatureSource::new("Ta", 293.15), &["amb", "0"]).unwrap();
+    c.add(Constant::new("Set", 313.15), &["set"]).unwrap();
+    c.add(
+        Transducer::new("Ts", &Transducer::TEMPERATURE_SENSOR, 1.0),
+        &["block", "meas"],
+    )
+    .unwrap();
+    c.add(Linear::sum("E", 1.0, -1.0), &["set", "meas", "e"]).unwrap();
+    c.add(
+        Nonlinear::from_params("Relay", &Nonlinear::RELAY, &relay).unwrap(),
+        &["e", "p"],
+    )
+    .unwrap();
+    c.add(
+        Transducer::new("Heater", &Transducer::HEAT_FLOW_ACTUATOR, 1.0),
+        &["p", "0", "block"],
+    )
+    .unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols = vec![sim.column("v(block)").unwrap(), sim.column("v(p)").unwrap()];
+    let mut s = MemorySink::default();
+    let st = sim.tran(&TranSpec::fixed(1.0, 20_000.0).uic(), &cols, &mut s).unwrap();
+    let t = s.column("v(block)").unwrap();
+    let first = t.iter().position(|&x| x >= 315.15 - 1e-3).expect("reaches the band");
+    let (lo, hi) = t[first..]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    println!("band [{lo:.4}, {hi:.4}] K, {} switching events", st.events);
+    assert!(st.events > 10, "{st:?}");
+    assert!(lo > 311.15 - 1e-3 && hi < 315.15 + 1e-3, "[{lo}, {hi}]");
+}

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 55] = [
+static ENTRIES: [Entry; 58] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -201,6 +201,33 @@ static ENTRIES: [Entry; 55] = [
         info: &crate::signals::Lookup::TWO,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add_boxed(Box::new(crate::signals::Lookup::two_from_params(n, p)?), nodes)
+        }),
+    },
+    Entry {
+        info: &crate::signals::Nonlinear::SATURATION,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Nonlinear::from_params(n, &crate::signals::Nonlinear::SATURATION, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Nonlinear::PRODUCT,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Nonlinear::from_params(n, &crate::signals::Nonlinear::PRODUCT, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::signals::Nonlinear::RELAY,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::signals::Nonlinear::from_params(n, &crate::signals::Nonlinear::RELAY, p)?,
+                nodes,
+            )
         }),
     },
     Entry {

@@ -1072,3 +1072,201 @@ impl Component for Lookup {
         v.x(self.row.y())
     }
 }
+
+// ---------------------------------------------------------------------------
+// Nonlinear and discrete blocks.
+
+static SAT_P: [ParamSpec; 2] = [
+    ParamSpec::new("min", "1", Default::Required, "lower limit"),
+    ParamSpec::new("max", "1", Default::Required, "upper limit"),
+];
+static RELAY_P: [ParamSpec; 4] = [
+    ParamSpec::new("on", "1", Default::Required, "switch on when u rises above this"),
+    ParamSpec::new(
+        "off",
+        "1",
+        Default::Required,
+        "switch off when u falls below this (≤ on)",
+    ),
+    ParamSpec::new("high", "1", Default::Value(1.0), "output when on"),
+    ParamSpec::new("low", "1", Default::Value(0.0), "output when off"),
+];
+static NO_PARAMS: [ParamSpec; 0] = [];
+
+/// Saturation `y = min(max(u, lo), hi)`, product `y = u1·u2`, or a
+/// hysteresis relay (comparator with `on = off`): `y = high` from `u > on`
+/// until `u < off`, then `low` (switching at located events).
+#[derive(Debug, Clone)]
+pub struct Nonlinear {
+    name: String,
+    info: &'static ComponentInfo,
+    p: [f64; 4],
+    state: bool,
+    row: Row,
+}
+
+impl Nonlinear {
+    /// `saturation`.
+    pub const SATURATION: ComponentInfo = ComponentInfo {
+        type_name: "saturation",
+        letter: None,
+        doc: "y = u limited to [min, max]",
+        terminals: &T_SISO,
+        params: &SAT_P,
+        quantities: &Y,
+    };
+    /// `product`.
+    pub const PRODUCT: ComponentInfo = ComponentInfo {
+        type_name: "product",
+        letter: None,
+        doc: "y = u1·u2",
+        terminals: &T_MISO,
+        params: &NO_PARAMS,
+        quantities: &Y,
+    };
+    /// `relay`.
+    pub const RELAY: ComponentInfo = ComponentInfo {
+        type_name: "relay",
+        letter: None,
+        doc: "hysteresis relay / comparator: HIGH from u > ON until u < OFF, then LOW (event-located)",
+        terminals: &T_SISO,
+        params: &RELAY_P,
+        quantities: &Y,
+    };
+    /// From resolved parameters, for type `info`.
+    pub fn from_params(name: &str, info: &'static ComponentInfo, p: &ParamValues) -> Result<Self, BuildError> {
+        let v = match info.type_name {
+            "saturation" => {
+                let (lo, hi) = (p.get("min"), p.get("max"));
+                if lo >= hi {
+                    return Err(BuildError::BadParameter {
+                        component: name.into(),
+                        param: "max".into(),
+                        value: hi,
+                        expected: format!("a value above min = {lo}"),
+                    });
+                }
+                [lo, hi, 0.0, 0.0]
+            }
+            "relay" => {
+                let (on, off) = (p.get("on"), p.get("off"));
+                if off > on {
+                    return Err(BuildError::BadParameter {
+                        component: name.into(),
+                        param: "off".into(),
+                        value: off,
+                        expected: format!("a value ≤ on = {on}"),
+                    });
+                }
+                [on, off, p.get("high"), p.get("low")]
+            }
+            _ => [0.0; 4],
+        };
+        Ok(Nonlinear {
+            name: name.into(),
+            info,
+            p: v,
+            state: false,
+            row: Row::default(),
+        })
+    }
+    fn relay_next(&self, u: f64) -> bool {
+        if self.state {
+            u >= self.p[1]
+        } else {
+            u > self.p[0]
+        }
+    }
+}
+
+impl Component for Nonlinear {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        self.info.terminals
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(self.info.terminals.len() - 1)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let n = self.info.terminals.len() - 1;
+        let inputs: Vec<Unknown> = (0..n).map(|i| s.terminal(i)).collect();
+        self.row = Row::reserve(s, s.terminal(n), &inputs);
+        Ok(())
+    }
+    fn is_linear(&self) -> bool {
+        // The relay is linear within a step (its state changes at events).
+        self.info.type_name == "relay"
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let y = self.row.y();
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        match self.info.type_name {
+            "saturation" => {
+                let u = l.x(self.row.input_unknowns[0]);
+                if u < self.p[0] {
+                    l.add_b(y, self.p[0]);
+                } else if u > self.p[1] {
+                    l.add_b(y, self.p[1]);
+                } else {
+                    l.add_g(self.row.inputs[0], -1.0);
+                }
+            }
+            "product" => {
+                // y − u1·u2 ≈ y − u2₀·u1 − u1₀·u2 + u1₀·u2₀ = 0.
+                let (a, b) = (l.x(self.row.input_unknowns[0]), l.x(self.row.input_unknowns[1]));
+                l.add_g(self.row.inputs[0], -b);
+                l.add_g(self.row.inputs[1], -a);
+                l.add_b(y, -a * b);
+            }
+            _ => l.add_b(y, if self.state { self.p[2] } else { self.p[3] }),
+        }
+        Ok(())
+    }
+    fn has_events(&self) -> bool {
+        self.info.type_name == "relay"
+    }
+    fn event_time(&self, v: &View<'_>) -> Option<f64> {
+        let u = self.row.input_unknowns[0];
+        let (u0, u1) = (v.x_prev(u), v.x(u));
+        if self.relay_next(u1) == self.state {
+            return None;
+        }
+        let thr = if self.state { self.p[1] } else { self.p[0] };
+        let f = if u1 != u0 {
+            ((thr - u0) / (u1 - u0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+    }
+    fn has_accept(&self) -> bool {
+        self.info.type_name == "relay"
+    }
+    fn accept(&mut self, a: &mut Accept<'_>) {
+        let next = self.relay_next(a.view().x(self.row.input_unknowns[0]));
+        if next != self.state {
+            self.state = next;
+            a.discontinuity();
+        }
+    }
+    fn settle(&mut self, v: &View<'_>) -> bool {
+        if self.info.type_name != "relay" {
+            return false;
+        }
+        let next = self.relay_next(v.x(self.row.input_unknowns[0]));
+        let changed = next != self.state;
+        self.state = next;
+        changed
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
