@@ -241,3 +241,48 @@ fn gear_power_reversal_closes_the_energy_balance() {
     // The actuator is a through source: its supplied power is in the ledger.
     assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
 }
+
+/// Electro-thermal coupling: 10 V across a heating resistor (10 Ω at
+/// 293.15 K, α = 0.004/K) whose heat leaves by convection (0.5 W/K) to
+/// 293.15 K. Steady state: ΔT·(1 + α·ΔT) = V²/(hA·r) = 20 K, so
+/// ΔT = (√(1 + 4α·20) − 1)/(2α). The operating point and the end of a long
+/// transient both give it (1e-9 relative: Newton's tolerance is far finer
+/// at these magnitudes once converged).
+#[test]
+fn heating_resistor_reaches_the_electro_thermal_steady_state() {
+    use rcfsim::lib::electrical::basic::HeatingResistor;
+    use rcfsim::lib::thermal::{Convection, HeatCapacitor, TemperatureSource};
+    let alpha = 0.004;
+    let dt = ((1.0 + 4.0 * alpha * 20.0f64).sqrt() - 1.0) / (2.0 * alpha);
+    let build = || {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("V1", 10.0).unwrap(), &["a", "0"]).unwrap();
+        c.add(HeatingResistor::new("R1", 10.0, alpha, 293.15), &["a", "0", "hot"])
+            .unwrap();
+        c.add(HeatCapacitor::new("C1", 50.0, Some(293.15)).unwrap(), &["hot"])
+            .unwrap();
+        c.add(Convection::new("H1", 0.5).unwrap(), &["hot", "amb"]).unwrap();
+        c.add(TemperatureSource::new("Ta", 293.15), &["amb", "0"]).unwrap();
+        c
+    };
+    let mut sim = build().build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let t_op = sim.node_value("hot").unwrap();
+    assert!(
+        (t_op - 293.15 - dt).abs() < 1e-9 * t_op,
+        "operating point {t_op} vs {}",
+        293.15 + dt
+    );
+    let mut sim = build().build(Options::default()).unwrap();
+    let cols = vec![sim.column("v(hot)").unwrap(), sim.column("r1.p").unwrap()];
+    let mut s = rcfsim::core::record::MemorySink::default();
+    sim.tran(&TranSpec::fixed(1.0, 4000.0).uic(), &cols, &mut s).unwrap();
+    let t_end = *s.column("v(hot)").unwrap().last().unwrap();
+    let p_end = *s.column("r1.p").unwrap().last().unwrap();
+    assert!((t_end - 293.15 - dt).abs() < 1e-6, "transient end {t_end}");
+    assert!(
+        (p_end - 0.5 * dt).abs() < 1e-6,
+        "heat out = heat in: {p_end} vs {}",
+        0.5 * dt
+    );
+}

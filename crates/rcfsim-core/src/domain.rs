@@ -73,6 +73,16 @@ impl Domain {
         }
     }
 
+    /// Where the operating point's Newton iteration starts an across
+    /// unknown: 0, but 293.15 K for temperatures (a temperature-dependent
+    /// model evaluated at 0 K is far off its range).
+    pub fn initial_guess(self) -> f64 {
+        match self {
+            Domain::Thermal => 293.15,
+            _ => 0.0,
+        }
+    }
+
     /// Default absolute Newton tolerance of the across variable
     /// (SPICE's `vntol` for the electrical domain).
     pub fn across_abstol(self) -> f64 {

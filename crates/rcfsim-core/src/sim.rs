@@ -783,7 +783,7 @@ impl Simulator {
         let _fp = crate::fpenv::FlushSubnormals::new();
         self.stats = Stats::default();
         self.time = 0.0;
-        self.x.fill(0.0);
+        self.initial_guess();
         for &(u, v) in &self.node_ic {
             self.x[u.0 as usize] = v;
         }
@@ -797,6 +797,18 @@ impl Simulator {
         Err(SimError::OperatingPoint {
             reason: "switch and diode states do not settle (they change on every solve)".into(),
         })
+    }
+
+    /// The operating point's starting iterate: each node at its domain's
+    /// initial guess, internal unknowns at 0, `.ic` values where given.
+    fn initial_guess(&mut self) {
+        for (i, u) in self.unknowns.iter().enumerate() {
+            self.x[i] = match (u.kind.clone(), u.nature.variable) {
+                (UnknownKind::Node(_), Variable::Across) => u.nature.domain.initial_guess(),
+                _ => 0.0,
+            };
+        }
+        self.x[self.n] = 0.0;
     }
 
     fn settle(&mut self) -> bool {
@@ -831,7 +843,7 @@ impl Simulator {
         }
         let first_msg = self.fail_to_error(first, 0.0).to_string();
         // gmin stepping.
-        self.x.fill(0.0);
+        self.initial_guess();
         let mut ok = true;
         let mut g = 1e-2f64;
         while g > gmin {
@@ -845,7 +857,7 @@ impl Simulator {
             return Ok(());
         }
         // Source stepping.
-        self.x.fill(0.0);
+        self.initial_guess();
         let (mut sf, mut ds) = (0.0f64, 0.1f64);
         let mut last_err = None;
         while sf < 1.0 {
@@ -882,7 +894,7 @@ impl Simulator {
 
     fn initial_state(&mut self, uic: bool) -> Result<(), SimError> {
         if uic {
-            self.x.fill(0.0);
+            self.initial_guess();
             for &(u, v) in &self.node_ic {
                 self.x[u.0 as usize] = v;
             }

@@ -264,7 +264,7 @@ impl AcrossSourceCore {
 macro_rules! domain_element {
     // A conductance between two nodes.
     (conductor $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal [$aliases:expr] $unit:literal $pdoc:literal,
-     quantities $q:expr) => {
+     energy $energy:literal, quantities $q:expr) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub struct $T {
@@ -557,7 +557,7 @@ macro_rules! domain_element {
         }
     };
     // An ideal through source (constant).
-    (through_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $unit:literal, quantities $q:expr) => {
+    (through_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub struct $T {
@@ -639,7 +639,7 @@ macro_rules! domain_element {
         }
     };
     // An ideal across source (constant).
-    (across_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, $unit:literal, quantities $q:expr) => {
+    (across_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub struct $T {

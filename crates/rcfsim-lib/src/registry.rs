@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 58] = [
+static ENTRIES: [Entry; 59] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -50,6 +50,10 @@ static ENTRIES: [Entry; 58] = [
     Entry {
         info: &basic::Inductor::INFO,
         add: adder!(basic::Inductor),
+    },
+    Entry {
+        info: &basic::HeatingResistor::INFO,
+        add: adder!(basic::HeatingResistor),
     },
     Entry {
         info: &basic::Coupling::INFO,

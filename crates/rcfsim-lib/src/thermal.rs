@@ -3,6 +3,11 @@
 //! against it, and losses to the surroundings go through a conductor or a
 //! convection to a node held at the ambient temperature by a
 //! `temperature_source` (not to `0`).
+//!
+//! Heat is outside the energy ledger of the electrical and mechanical
+//! system: what a resistor or a machine dissipates leaves it as heat
+//! (through a heat port into a thermal node); thermal elements report no
+//! stored, dissipated or supplied energy of their own.
 
 use crate::domain_element;
 use rcfsim_core::component::{InternalDecl, QuantityDecl, TerminalDecl};
@@ -57,11 +62,11 @@ const Q_CAP: [QuantityDecl; 3] = [
 ];
 
 domain_element!(conductor ThermalConductor, "thermal_conductor", "thermal conductor: Q̇ = G·(T_a − T_b)", TWO,
-    param "g" ["gth"] "W/K" "thermal conductance", quantities Q_TWO);
+    param "g" ["gth"] "W/K" "thermal conductance", energy false, quantities Q_TWO);
 domain_element!(conductor Convection, "convection", "convection: Q̇ = h·A·(T_a − T_b), port_b the fluid", TWO,
-    param "ha" ["hA"] "W/K" "heat transfer coefficient times area", quantities Q_TWO);
+    param "ha" ["hA"] "W/K" "heat transfer coefficient times area", energy false, quantities Q_TWO);
 domain_element!(storage HeatCapacitor, "heat_capacitor", "heat capacitor: Q̇ = C·dT/dt", ONE,
     param "c" "J/K" "heat capacity", ic "K" "initial temperature (with UIC)",
     state "heat" 1e-9, energy false, quantities Q_CAP);
-domain_element!(through_source HeatFlowSource, "heat_flow_source", "ideal heat-flow source: the heat flow leaves port_a's node and enters port_b's", TWO, "W", quantities Q_TWO);
-domain_element!(across_source TemperatureSource, "temperature_source", "ideal temperature source: T_a − T_b = value; internal unknown: its heat flow", TWO, HEAT_FLOW, "K", quantities Q_TWO);
+domain_element!(through_source HeatFlowSource, "heat_flow_source", "ideal heat-flow source: the heat flow leaves port_a's node and enters port_b's", TWO, "W", energy false, quantities Q_TWO);
+domain_element!(across_source TemperatureSource, "temperature_source", "ideal temperature source: T_a − T_b = value; internal unknown: its heat flow", TWO, HEAT_FLOW, "K", energy false, quantities Q_TWO);

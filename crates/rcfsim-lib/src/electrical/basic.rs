@@ -467,3 +467,176 @@ impl Component for Coupling {
         vec![("k", self.k), ("m", self.m)]
     }
 }
+
+// ---------------------------------------------------------------------------
+
+const HR_TERMS: [TerminalDecl; 3] = [
+    TerminalDecl::new("p", Domain::Electrical),
+    TerminalDecl::new("n", Domain::Electrical),
+    TerminalDecl::new("heat", Domain::Thermal),
+];
+static HR_PARAMS: [ParamSpec; 3] = [
+    ParamSpec::new("r", "Ohm", Default::Required, "resistance at T0").constraint(Constraint::Positive),
+    ParamSpec::new(
+        "alpha",
+        "1/K",
+        Default::Value(0.0),
+        "temperature coefficient: R = r·(1 + alpha·(T − t0))",
+    ),
+    ParamSpec::new("t0", "K", Default::Value(293.15), "reference temperature"),
+];
+const HR_Q: [QuantityDecl; 4] = [
+    QuantityDecl {
+        name: "i",
+        unit: "A",
+        doc: "current from p through it to n",
+    },
+    QuantityDecl {
+        name: "v",
+        unit: "V",
+        doc: "voltage p against n",
+    },
+    QuantityDecl {
+        name: "p",
+        unit: "W",
+        doc: "power dissipated, delivered as heat into the heat port",
+    },
+    QuantityDecl {
+        name: "r",
+        unit: "Ohm",
+        doc: "resistance at the heat port's temperature",
+    },
+];
+
+/// A resistor with a heat port (Modelica's `HeatingResistor`): its losses
+/// `v²/R(T)` flow into the thermal node, and its resistance depends on that
+/// node's temperature, `R = r·(1 + α·(T − T0))`. Electro-thermal coupling
+/// in one stamp, linearised in `v` and `T` for Newton.
+#[derive(Debug, Clone)]
+pub struct HeatingResistor {
+    name: String,
+    r: f64,
+    alpha: f64,
+    t0: f64,
+    u: (Unknown, Unknown, Unknown),
+    slots: Option<[Slot; 9]>,
+}
+
+impl HeatingResistor {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "heating_resistor",
+        letter: None,
+        doc: "resistor with a heat port: its losses heat the thermal node, R = r·(1 + alpha·(T − t0))",
+        terminals: &HR_TERMS,
+        params: &HR_PARAMS,
+        quantities: &HR_Q,
+    };
+    /// A heating resistor.
+    pub fn new(name: &str, r: f64, alpha: f64, t0: f64) -> Self {
+        HeatingResistor {
+            name: name.into(),
+            r,
+            alpha,
+            t0,
+            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
+            slots: None,
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("r"), p.get("alpha"), p.get("t0")))
+    }
+    fn resistance(&self, t: f64) -> f64 {
+        self.r * (1.0 + self.alpha * (t - self.t0))
+    }
+}
+
+impl Component for HeatingResistor {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        Self::INFO.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &HR_TERMS
+    }
+    fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
+        // Electrically a resistor; the heat port only receives heat.
+        vec![rcfsim_core::component::Branch::new(
+            0,
+            1,
+            rcfsim_core::component::BranchKind::Conductive,
+        )]
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (p, n, h) = (s.terminal(0), s.terminal(1), s.terminal(2));
+        self.u = (p, n, h);
+        self.slots = Some([
+            s.slot(p, p),
+            s.slot(p, n),
+            s.slot(p, h),
+            s.slot(n, p),
+            s.slot(n, n),
+            s.slot(n, h),
+            s.slot(h, p),
+            s.slot(h, n),
+            s.slot(h, h),
+        ]);
+        Ok(())
+    }
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let s = self.slots.expect("set up");
+        let (p, n, h) = self.u;
+        let (v, t) = (l.x(p) - l.x(n), l.x(h));
+        // An iterate far from the solution may put R(T) at or below zero:
+        // evaluate at a floor of r/1000 (no temperature slope) and keep
+        // iterating.
+        let (mut rr, mut dr) = (self.resistance(t), self.r * self.alpha);
+        if !(rr > 1e-3 * self.r) {
+            rr = 1e-3 * self.r;
+            dr = 0.0;
+            l.not_converged();
+        }
+        // i = v/R(T); heat into the port's terminal q = −v²/R(T).
+        let i = v / rr;
+        let (di_dv, di_dt) = (1.0 / rr, -v * dr / (rr * rr));
+        let q = -v * v / rr;
+        let (dq_dv, dq_dt) = (-2.0 * v / rr, v * v * dr / (rr * rr));
+        for (k, g) in [di_dv, -di_dv, di_dt, -di_dv, di_dv, -di_dt, dq_dv, -dq_dv, dq_dt]
+            .into_iter()
+            .enumerate()
+        {
+            l.add_g(s[k], g);
+        }
+        // b = J·x₀ − f(x₀) per row.
+        let bi = di_dv * v + di_dt * t - i;
+        l.add_b(p, bi);
+        l.add_b(n, -bi);
+        l.add_b(h, dq_dv * v + dq_dt * t - q);
+        Ok(())
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &HR_Q
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let (p, n, h) = self.u;
+        let (u, rr) = (v.across(p, n), self.resistance(v.x(h)));
+        match k {
+            0 => u / rr,
+            1 => u,
+            2 => u * u / rr,
+            _ => rr,
+        }
+    }
+    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+        self.quantity(2, v)
+    }
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("r", self.r), ("alpha", self.alpha), ("t0", self.t0)]
+    }
+}
