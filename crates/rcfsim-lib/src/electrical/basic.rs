@@ -597,7 +597,7 @@ impl Component for HeatingResistor {
         // evaluate at a floor of r/1000 (no temperature slope) and keep
         // iterating.
         let (mut rr, mut dr) = (self.resistance(t), self.r * self.alpha);
-        if !(rr > 1e-3 * self.r) {
+        if rr.is_nan() || rr <= 1e-3 * self.r {
             rr = 1e-3 * self.r;
             dr = 0.0;
             l.not_converged();
