@@ -366,6 +366,18 @@ impl<'a> View<'a> {
     pub fn mode(&self) -> Mode {
         self.mode
     }
+    /// The time within the step at which a quantity that went linearly
+    /// from `q0` (at [`View::time_prev`]) to `q1` (at [`View::time`])
+    /// crosses `threshold` — the event time a switch, a diode, a relay or a
+    /// limiter reports from [`Component::event_time`].
+    pub fn crossing_time(&self, q0: f64, q1: f64, threshold: f64) -> f64 {
+        let f = if q1 != q0 {
+            ((threshold - q0) / (q1 - q0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        self.time_prev + f * (self.time - self.time_prev)
+    }
 }
 
 /// Load context: the present iterate, and the matrix and right-hand side to

@@ -197,12 +197,7 @@ impl Component for Gear {
             return None;
         }
         let p0 = v.x_prev(self.u.2) * v.x_prev(self.u.0);
-        let f = if p1 != p0 {
-            (p0 / (p0 - p1)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+        Some(v.crossing_time(p0, p1, 0.0))
     }
     fn has_accept(&self) -> bool {
         self.eta < 1.0

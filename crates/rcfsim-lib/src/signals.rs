@@ -618,12 +618,7 @@ impl Component for Pi {
             (_, 1) | (1, _) => self.max,
             _ => self.min,
         };
-        let f = if v1 != v0 {
-            ((thr - v0) / (v1 - v0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+        Some(v.crossing_time(v0, v1, thr))
     }
     fn has_accept(&self) -> bool {
         true
@@ -1237,12 +1232,7 @@ impl Component for Nonlinear {
             return None;
         }
         let thr = if self.state { self.p[1] } else { self.p[0] };
-        let f = if u1 != u0 {
-            ((thr - u0) / (u1 - u0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+        Some(v.crossing_time(u0, u1, thr))
     }
     fn has_accept(&self) -> bool {
         self.info.type_name == "relay"

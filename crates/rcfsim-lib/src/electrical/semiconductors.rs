@@ -231,12 +231,7 @@ impl Component for Diode {
         if !crossed {
             return None;
         }
-        let f = if v1 != v0 {
-            ((vf - v0) / (v1 - v0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+        Some(v.crossing_time(v0, v1, vf))
     }
     fn has_accept(&self) -> bool {
         true

@@ -141,12 +141,7 @@ impl Component for Switch {
             return None;
         }
         let thr = if self.on { self.vt - self.vh } else { self.vt + self.vh };
-        let f = if c1 != c0 {
-            ((thr - c0) / (c1 - c0)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        Some(v.time_prev() + f * (v.time() - v.time_prev()))
+        Some(v.crossing_time(c0, c1, thr))
     }
     fn has_accept(&self) -> bool {
         true
