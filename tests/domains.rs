@@ -286,3 +286,56 @@ fn heating_resistor_reaches_the_electro_thermal_steady_state() {
         0.5 * dt
     );
 }
+
+/// A full brake (τmax = 10 N·m) stops a 2 kg·m² inertia from 50 rad/s at
+/// 5 rad/s² (tanh(ω/ω_reg) = 1 while ω ≫ ω_reg), then holds it near rest;
+/// the kinetic energy ends up dissipated (the ledger closes to 1e-6).
+#[test]
+fn friction_brake_stops_an_inertia() {
+    use rcfsim::lib::rotational::{Brake, Inertia};
+    use rcfsim::lib::signals::Constant;
+    let mut c = Circuit::new();
+    c.add(Inertia::new("J1", 2.0, Some(50.0)).unwrap(), &["w"]).unwrap();
+    c.add(Constant::new("Cmd", 1.0), &["u"]).unwrap();
+    c.add(Brake::new("B1", 10.0, 0.1), &["w", "u"]).unwrap();
+    let mut sim = c
+        .build(Options {
+            energy: true,
+            ..Options::default()
+        })
+        .unwrap();
+    let cols = vec![sim.column("v(w)").unwrap()];
+    let mut s = rcfsim::core::record::MemorySink::default();
+    sim.tran(&TranSpec::fixed(1e-3, 15.0).uic(), &cols, &mut s).unwrap();
+    let w = s.column("v(w)").unwrap();
+    let at = |t: f64| w[(t / 1e-3).round() as usize];
+    assert!((at(5.0) - 25.0).abs() < 1e-6, "ω(5 s) = {}", at(5.0));
+    assert!(at(15.0).abs() < 1e-3, "held near rest: {}", at(15.0));
+    let l = sim.ledger().clone();
+    assert!((l.dissipated - 2500.0).abs() < 1.0, "{l:?}");
+    assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
+}
+
+/// A time-table signal source follows the CBD14 drive cycle exactly at its
+/// rows (every row is a breakpoint).
+#[test]
+fn timetable_follows_the_drive_cycle() {
+    use rcfsim::core::table::CsvData;
+    use rcfsim::lib::signals::TimeTable;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/data/cbd14_0p1s.csv");
+    let t = CsvData::read(&path)
+        .unwrap()
+        .table1(Some("time_s"), Some("speed_mps"))
+        .unwrap();
+    let mut c = Circuit::new();
+    c.add(TimeTable::new("Cyc", t.clone()), &["ref"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols = vec![sim.column("v(ref)").unwrap()];
+    let mut s = rcfsim::core::record::MemorySink::default();
+    sim.tran(&TranSpec::fixed(0.05, 200.0), &cols, &mut s).unwrap();
+    let y = s.column("v(ref)").unwrap();
+    for (tt, v) in s.time.iter().zip(&y) {
+        assert!((v - t.eval(*tt).0).abs() < 1e-9, "at {tt}: {v} vs {}", t.eval(*tt).0);
+    }
+    assert!(y.iter().cloned().fold(0.0, f64::max) > 8.0, "the cycle reaches ~9 m/s");
+}

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 59] = [
+static ENTRIES: [Entry; 61] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -233,6 +233,16 @@ static ENTRIES: [Entry; 59] = [
                 nodes,
             )
         }),
+    },
+    Entry {
+        info: &crate::signals::TimeTable::INFO,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::TimeTable::from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
+        info: &crate::rotational::Brake::INFO,
+        add: adder!(crate::rotational::Brake),
     },
     Entry {
         info: &crate::signals::Pi::INFO,

@@ -238,3 +238,139 @@ impl Component for Gear {
         vec![("ratio", self.ratio), ("eta", self.eta)]
     }
 }
+
+// ---------------------------------------------------------------------------
+
+static BRAKE_P: [ParamSpec; 2] = [
+    ParamSpec::new("tau_max", "N*m", Default::Required, "braking torque at full command")
+        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "w_reg",
+        "rad/s",
+        Default::Value(0.1),
+        "speed below which the friction is regularised (tanh)",
+    )
+    .constraint(Constraint::Positive),
+];
+const BRAKE_T: [TerminalDecl; 2] = [
+    TerminalDecl::new("flange", Domain::Rotational),
+    TerminalDecl::new("u", Domain::Signal),
+];
+const Q_BRAKE: [QuantityDecl; 2] = [
+    QuantityDecl {
+        name: "tau",
+        unit: "N*m",
+        doc: "braking torque taken from the flange",
+    },
+    QuantityDecl {
+        name: "p",
+        unit: "W",
+        doc: "power dissipated",
+    },
+];
+
+/// Friction brake against the ground frame driven by a signal `u` in
+/// [0, 1]: `τ = u·τmax·tanh(ω/ω_reg)` into the flange (opposing motion).
+/// The tanh regularises Coulomb friction through zero speed so that
+/// standstill is well posed for Newton.
+#[derive(Debug, Clone)]
+pub struct Brake {
+    name: String,
+    tau_max: f64,
+    w_reg: f64,
+    u: (Unknown, Unknown),
+    slots: Option<[Slot; 2]>,
+}
+
+impl Brake {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "brake",
+        letter: None,
+        doc: "friction brake driven by a signal u ∈ [0,1]: τ = u·tau_max·tanh(ω/w_reg)",
+        terminals: &BRAKE_T,
+        params: &BRAKE_P,
+        quantities: &Q_BRAKE,
+    };
+    /// A brake.
+    pub fn new(name: &str, tau_max: f64, w_reg: f64) -> Self {
+        Brake {
+            name: name.into(),
+            tau_max,
+            w_reg,
+            u: (Unknown::GROUND, Unknown::GROUND),
+            slots: None,
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::new(name, p.get("tau_max"), p.get("w_reg")))
+    }
+    /// `(τ, ∂τ/∂ω, ∂τ/∂u)`.
+    fn torque(&self, w: f64, u: f64) -> (f64, f64, f64) {
+        let c = u.clamp(0.0, 1.0);
+        let th = (w / self.w_reg).tanh();
+        let du = if (0.0..=1.0).contains(&u) {
+            self.tau_max * th
+        } else {
+            0.0
+        };
+        (
+            c * self.tau_max * th,
+            c * self.tau_max * (1.0 - th * th) / self.w_reg,
+            du,
+        )
+    }
+}
+
+impl Component for Brake {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        Self::INFO.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &BRAKE_T
+    }
+    fn topology(&self) -> Vec<Branch> {
+        vec![Branch::new(0, Branch::REFERENCE, BranchKind::Conductive)]
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (w, u) = (s.terminal(0), s.terminal(1));
+        self.u = (w, u);
+        self.slots = Some([s.slot(w, w), s.slot(w, u)]);
+        Ok(())
+    }
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let s = self.slots.expect("set up");
+        let (w, u) = self.u;
+        let (wv, uv) = (l.x(w), l.x(u));
+        let (t, dw, du) = self.torque(wv, uv);
+        l.add_g(s[0], dw);
+        l.add_g(s[1], du);
+        l.add_b(w, dw * wv + du * uv - t);
+        Ok(())
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Q_BRAKE
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let (w, u) = (v.x(self.u.0), v.x(self.u.1));
+        let t = self.torque(w, u).0;
+        if k == 0 {
+            t
+        } else {
+            t * w
+        }
+    }
+    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+        self.quantity(1, v)
+    }
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("tau_max", self.tau_max), ("w_reg", self.w_reg)]
+    }
+}

@@ -1260,3 +1260,87 @@ impl Component for Nonlinear {
         v.x(self.row.y())
     }
 }
+
+// ---------------------------------------------------------------------------
+
+static TT_P: [ParamSpec; 3] = [
+    ParamSpec::new(
+        "file",
+        "path",
+        Default::Required,
+        "CSV data file: a time column and a value column",
+    )
+    .constraint(Constraint::File),
+    ParamSpec::new("x", "column", Default::Unset, "time column (default: the first)").constraint(Constraint::Text),
+    ParamSpec::new("y", "column", Default::Unset, "value column (default: the second)").constraint(Constraint::Text),
+];
+
+/// A signal source from a time table (a drive cycle): linear between the
+/// rows, held beyond the ends; every row is a breakpoint.
+#[derive(Debug)]
+pub struct TimeTable {
+    name: String,
+    t: Table1,
+    row: Row,
+}
+
+impl TimeTable {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "timetable",
+        letter: None,
+        doc: "signal source y(t) from a CSV time table (linear between rows, held beyond; rows are breakpoints)",
+        terminals: &T_OUT,
+        params: &TT_P,
+        quantities: &Y,
+    };
+    /// A time-table source.
+    pub fn new(name: &str, t: Table1) -> Self {
+        TimeTable {
+            name: name.into(),
+            t,
+            row: Row::default(),
+        }
+    }
+    /// From resolved parameters (reads the file).
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let path = p.text("file").unwrap_or_default();
+        let data = CsvData::read(std::path::Path::new(path)).map_err(|e| table_error(name, e))?;
+        let t = data
+            .table1(p.text("x"), p.text("y"))
+            .map_err(|e| table_error(name, e))?;
+        Ok(Self::new(name, t))
+    }
+}
+
+impl Component for TimeTable {
+    named!();
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_OUT
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(0)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.row = Row::reserve(s, s.terminal(0), &[]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        l.add_g(self.row.diag.expect("set up"), 1.0);
+        l.add_b(self.row.y(), self.t.eval(l.time()).0 * l.source_factor());
+        Ok(())
+    }
+    fn has_breakpoints(&self) -> bool {
+        true
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        let xs = self.t.x();
+        xs.get(xs.partition_point(|&x| x <= t)).copied()
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
+    }
+}
