@@ -339,3 +339,53 @@ fn timetable_follows_the_drive_cycle() {
     }
     assert!(y.iter().cloned().fold(0.0, f64::max) > 8.0, "the cycle reaches ~9 m/s");
 }
+
+/// Efficiency-map machine on a 300 V bus with its shaft held at 100 rad/s:
+/// motoring draws P_m/η, generating returns P_m·η, the torque limit falls
+/// as P_max/ω above base speed, and with the ADVISOR MC_AC75 map the bus
+/// power is P_m over the map's efficiency at that point.
+#[test]
+fn map_machine_power_balance_and_limits() {
+    use rcfsim::core::table::CsvData;
+    use rcfsim::lib::electrical::sources::VoltageSource;
+    use rcfsim::lib::machines::MapMachine;
+    use rcfsim::lib::rotational::SpeedSource;
+    use rcfsim::lib::signals::Constant;
+    let run = |m: MapMachine, cmd: f64| -> (f64, f64, f64) {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("V1", 300.0).unwrap(), &["bus", "0"]).unwrap();
+        c.add(SpeedSource::new("W1", 100.0), &["shaft", "0"]).unwrap();
+        c.add(Constant::new("Cmd", cmd), &["cmd"]).unwrap();
+        c.add(m, &["bus", "0", "shaft", "cmd"]).unwrap();
+        let mut sim = c.build(Options::default()).unwrap();
+        sim.op().unwrap();
+        let q = |n: &str| sim.probe(&sim.column(n).unwrap());
+        (q("m1.torque"), q("m1.p_elec"), q("i(v1)"))
+    };
+    let m = || MapMachine::new("M1", 200.0, 50e3, 0.9);
+    let (tau, pe, iv) = run(m(), 50.0);
+    assert!(
+        (tau - 50.0).abs() < 1e-9 && (pe - 5000.0 / 0.9).abs() < 1e-6,
+        "motoring: {tau} {pe}"
+    );
+    assert!((iv + pe / 300.0).abs() < 1e-6, "the source delivers P_e: {iv}");
+    let (tau, pe, _) = run(m(), -50.0);
+    assert!(
+        (tau + 50.0).abs() < 1e-9 && (pe + 5000.0 * 0.9).abs() < 1e-6,
+        "generating: {tau} {pe}"
+    );
+    let (tau, _, _) = run(MapMachine::new("M1", 200.0, 10e3, 0.9), 150.0);
+    assert!(
+        (tau - 100.0).abs() < 1e-9,
+        "field weakening: limit p_max/ω = 100 N·m, got {tau}"
+    );
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/data/motor_map_MC_AC75.csv");
+    let map = CsvData::read(&path)
+        .unwrap()
+        .table2("speed_rad_s", "torque_nm", "efficiency")
+        .unwrap();
+    let eta = map.eval(100.0, 50.0).0;
+    let (_, pe, _) = run(MapMachine::new("M1", 200.0, 50e3, 0.9).with_map(map), 50.0);
+    assert!(eta > 0.7 && eta < 1.0, "{eta}");
+    assert!((pe - 5000.0 / eta).abs() < 1e-6, "map: {pe} vs {}", 5000.0 / eta);
+}

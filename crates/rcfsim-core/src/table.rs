@@ -79,6 +79,11 @@ impl CsvData {
             }
             let mut v = Vec::with_capacity(rec.len());
             for (k, f) in rec.iter().enumerate() {
+                if f.is_empty() {
+                    // An empty cell is allowed in a column no table uses.
+                    v.push(f64::NAN);
+                    continue;
+                }
                 let x: f64 = f
                     .parse()
                     .map_err(|_| err(Some(line), format!("column '{}': '{f}' is not a number", headers[k])))?;
@@ -117,9 +122,22 @@ impl CsvData {
             })
     }
 
-    /// Column `k` with line numbers.
-    fn col(&self, k: usize) -> Vec<(usize, f64)> {
-        self.rows.iter().map(|(l, r)| (*l, r[k])).collect()
+    /// Column `k` with line numbers; an empty cell is an error here.
+    fn col(&self, k: usize) -> Result<Vec<(usize, f64)>, TableError> {
+        self.rows
+            .iter()
+            .map(|(l, r)| {
+                if r[k].is_nan() {
+                    Err(TableError {
+                        path: self.path.clone(),
+                        line: Some(*l),
+                        message: format!("column '{}' has an empty cell", self.headers[k]),
+                    })
+                } else {
+                    Ok((*l, r[k]))
+                }
+            })
+            .collect()
     }
 
     /// A 1-D table of column `y` against column `x` (by name, or the first
@@ -137,7 +155,7 @@ impl CsvData {
                 })
             }
         };
-        let xs = self.col(kx);
+        let xs = self.col(kx)?;
         for w in xs.windows(2) {
             if w[1].1 <= w[0].1 {
                 return Err(TableError {
@@ -152,7 +170,7 @@ impl CsvData {
         }
         Table1::new(
             xs.iter().map(|p| p.1).collect(),
-            self.col(ky).iter().map(|p| p.1).collect(),
+            self.col(ky)?.iter().map(|p| p.1).collect(),
         )
         .map_err(|m| TableError {
             path: self.path.clone(),
@@ -164,6 +182,9 @@ impl CsvData {
     /// A 2-D table `z(x, y)` from three columns covering a complete grid.
     pub fn table2(&self, x: &str, y: &str, z: &str) -> Result<Table2, TableError> {
         let (kx, ky, kz) = (self.index(x)?, self.index(y)?, self.index(z)?);
+        for k in [kx, ky, kz] {
+            self.col(k)?;
+        }
         let axis = |k: usize| -> Vec<f64> {
             let mut v: Vec<f64> = self.rows.iter().map(|r| r.1[k]).collect();
             v.sort_by(f64::total_cmp);

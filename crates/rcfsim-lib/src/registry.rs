@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 61] = [
+static ENTRIES: [Entry; 62] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -158,6 +158,10 @@ static ENTRIES: [Entry; 61] = [
     Entry {
         info: &crate::rotational::Gear::INFO,
         add: adder!(crate::rotational::Gear),
+    },
+    Entry {
+        info: &crate::machines::MapMachine::INFO,
+        add: adder!(crate::machines::MapMachine),
     },
     Entry {
         info: &crate::machines::DcMachine::INFO,
