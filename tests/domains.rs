@@ -389,3 +389,43 @@ fn map_machine_power_balance_and_limits() {
     assert!(eta > 0.7 && eta < 1.0, "{eta}");
     assert!((pe - 5000.0 / eta).abs() < 1e-6, "map: {pe} vs {}", 5000.0 / eta);
 }
+
+/// Ideal DC/DC (k = 0.5, η = 0.98): forward the load gets η of the input
+/// power; reverse (the source on the output side) the input-side load gets
+/// η of what the source delivers.
+#[test]
+fn ideal_dcdc_balances_power_with_its_efficiency() {
+    use rcfsim::lib::electrical::basic::Resistor;
+    use rcfsim::lib::electrical::converters::IdealDcDc;
+    use rcfsim::lib::electrical::sources::VoltageSource;
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 400.0).unwrap(), &["hv", "0"]).unwrap();
+    c.add(IdealDcDc::new("K1", 0.5, 0.98), &["hv", "0", "lv", "0"]).unwrap();
+    c.add(Resistor::new("R1", 10.0).unwrap(), &["lv", "0"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let q = |s: &Simulator, n: &str| s.probe(&s.column(n).unwrap());
+    assert!((sim.node_value("lv").unwrap() - 200.0).abs() < 1e-9);
+    assert!((q(&sim, "r1.p") - 4000.0).abs() < 1e-6);
+    assert!(
+        (q(&sim, "k1.p_in") - 4000.0 / 0.98).abs() < 1e-6,
+        "{}",
+        q(&sim, "k1.p_in")
+    );
+    assert!(
+        (-q(&sim, "v1.p") - 4000.0 / 0.98).abs() < 1e-6,
+        "the source delivers P_in"
+    );
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 200.0).unwrap(), &["lv", "0"]).unwrap();
+    c.add(IdealDcDc::new("K1", 0.5, 0.98), &["hv", "0", "lv", "0"]).unwrap();
+    c.add(Resistor::new("R1", 20.0).unwrap(), &["hv", "0"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let p_load = q(&sim, "r1.p");
+    assert!((p_load - 8000.0).abs() < 1e-6, "{p_load}");
+    assert!(
+        (-q(&sim, "v1.p") - 8000.0 / 0.98).abs() < 1e-6,
+        "reverse: the source delivers P/η"
+    );
+}

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 62] = [
+static ENTRIES: [Entry; 63] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -158,6 +158,10 @@ static ENTRIES: [Entry; 62] = [
     Entry {
         info: &crate::rotational::Gear::INFO,
         add: adder!(crate::rotational::Gear),
+    },
+    Entry {
+        info: &converters::IdealDcDc::INFO,
+        add: adder!(converters::IdealDcDc),
     },
     Entry {
         info: &crate::machines::MapMachine::INFO,

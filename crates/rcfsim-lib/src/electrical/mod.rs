@@ -4,6 +4,7 @@
 
 pub mod basic;
 pub mod controlled;
+pub mod converters;
 pub mod semiconductors;
 pub mod sources;
 pub mod switches;
