@@ -145,19 +145,7 @@ impl ParamValues {
     ) -> Result<Self, BuildError> {
         let mut text_vals: Vec<Option<String>> = vec![None; specs.len()];
         for (name, t) in texts {
-            let k = specs
-                .iter()
-                .position(|s| s.matches(name))
-                .ok_or_else(|| BuildError::Reference {
-                    component: component.to_string(),
-                    message: format!(
-                        "unknown parameter '{name}'{} (parameters: {})",
-                        suggest(name, specs.iter().map(|s| s.name))
-                            .map(|s| format!(", did you mean '{s}'?"))
-                            .unwrap_or_default(),
-                        specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
-                    ),
-                })?;
+            let k = find_param(specs, component, name)?;
             if !specs[k].is_text() {
                 return Err(BuildError::BadParameter {
                     component: component.to_string(),
@@ -188,19 +176,7 @@ impl ParamValues {
             .collect();
         let mut is_given = vec![false; specs.len()];
         for &(name, v) in given {
-            let k = specs
-                .iter()
-                .position(|s| s.matches(name))
-                .ok_or_else(|| BuildError::Reference {
-                    component: component.to_string(),
-                    message: format!(
-                        "unknown parameter '{name}'{} (parameters: {})",
-                        suggest(name, specs.iter().map(|s| s.name))
-                            .map(|s| format!(", did you mean '{s}'?"))
-                            .unwrap_or_default(),
-                        specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
-                    ),
-                })?;
+            let k = find_param(specs, component, name)?;
             specs[k]
                 .constraint
                 .check(v)
@@ -258,6 +234,24 @@ impl ParamValues {
         let k = self.idx(name);
         self.given[k] || self.texts[k].is_some()
     }
+}
+
+/// The index of parameter `name` in `specs`, or an error with a "did you
+/// mean" and the list of parameters.
+fn find_param(specs: &[ParamSpec], component: &str, name: &str) -> Result<usize, BuildError> {
+    specs
+        .iter()
+        .position(|s| s.matches(name))
+        .ok_or_else(|| BuildError::Reference {
+            component: component.to_string(),
+            message: format!(
+                "unknown parameter '{name}'{} (parameters: {})",
+                suggest(name, specs.iter().map(|s| s.name))
+                    .map(|s| format!(", did you mean '{s}'?"))
+                    .unwrap_or_default(),
+                specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+            ),
+        })
 }
 
 /// The closest candidate to `name` by edit distance, if reasonably close.
