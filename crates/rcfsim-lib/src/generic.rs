@@ -724,3 +724,50 @@ macro_rules! domain_element {
         }
     };
 }
+
+/// An efficiency lost in the direction the power flows, with that direction
+/// as a discrete state: the lossy gear and the ideal DC/DC share it. The
+/// through variable on the output side is scaled by [`factor`](Self::factor):
+/// `η` while power enters at the input, `1/η` while it enters at the output.
+#[derive(Debug, Clone, Copy)]
+pub struct DirectedEfficiency {
+    /// The efficiency.
+    pub eta: f64,
+    forward: bool,
+}
+
+impl DirectedEfficiency {
+    /// Starting in the forward direction.
+    pub fn new(eta: f64) -> Self {
+        DirectedEfficiency { eta, forward: true }
+    }
+    /// `η` forward, `1/η` in reverse.
+    pub fn factor(&self) -> f64 {
+        if self.forward {
+            self.eta
+        } else {
+            1.0 / self.eta
+        }
+    }
+    /// True when there is a loss, so direction changes matter.
+    pub fn is_lossy(&self) -> bool {
+        self.eta < 1.0
+    }
+    /// The time within the step at which the input power goes from `p0` to
+    /// `p1` through zero against the present direction, if it does.
+    pub fn event_time(&self, v: &View<'_>, p0: f64, p1: f64) -> Option<f64> {
+        if p1 == 0.0 || (p1 > 0.0) == self.forward {
+            return None;
+        }
+        Some(v.crossing_time(p0, p1, 0.0))
+    }
+    /// Take the direction of input power `p`; true if it changed.
+    pub fn update(&mut self, p: f64) -> bool {
+        if p != 0.0 && (p > 0.0) != self.forward {
+            self.forward = p > 0.0;
+            true
+        } else {
+            false
+        }
+    }
+}

@@ -110,8 +110,7 @@ const Q_GEAR: [QuantityDecl; 3] = [
 pub struct Gear {
     name: String,
     ratio: f64,
-    eta: f64,
-    forward: bool,
+    eff: crate::generic::DirectedEfficiency,
     u: (Unknown, Unknown, Unknown),
     slots: Option<[Slot; 4]>,
 }
@@ -131,8 +130,7 @@ impl Gear {
         Gear {
             name: name.into(),
             ratio,
-            eta,
-            forward: true,
+            eff: crate::generic::DirectedEfficiency::new(eta),
             u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
             slots: None,
         }
@@ -142,11 +140,7 @@ impl Gear {
         Ok(Self::new(name, p.get("ratio"), p.get("eta")))
     }
     fn factor(&self) -> f64 {
-        if self.forward {
-            self.eta
-        } else {
-            1.0 / self.eta
-        }
+        self.eff.factor()
     }
     fn power_a(&self, v: &View<'_>) -> f64 {
         v.x(self.u.2) * v.x(self.u.0)
@@ -189,34 +183,23 @@ impl Component for Gear {
         false
     }
     fn has_events(&self) -> bool {
-        self.eta < 1.0
+        self.eff.is_lossy()
     }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let p1 = self.power_a(v);
-        if (p1 > 0.0) == self.forward || p1 == 0.0 {
-            return None;
-        }
-        let p0 = v.x_prev(self.u.2) * v.x_prev(self.u.0);
-        Some(v.crossing_time(p0, p1, 0.0))
+        self.eff
+            .event_time(v, v.x_prev(self.u.2) * v.x_prev(self.u.0), self.power_a(v))
     }
     fn has_accept(&self) -> bool {
-        self.eta < 1.0
+        self.eff.is_lossy()
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
-        let p = self.power_a(a.view());
-        if p != 0.0 && (p > 0.0) != self.forward {
-            self.forward = p > 0.0;
+        if self.eff.update(self.power_a(a.view())) {
             a.discontinuity();
         }
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let p = self.power_a(v);
-        let f = p >= 0.0;
-        let changed = f != self.forward && p != 0.0;
-        if changed {
-            self.forward = f;
-        }
-        changed
+        self.eff.update(p)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Q_GEAR
@@ -235,7 +218,7 @@ impl Component for Gear {
         ta * wa - self.ratio * self.factor() * ta * wb
     }
     fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("ratio", self.ratio), ("eta", self.eta)]
+        vec![("ratio", self.ratio), ("eta", self.eff.eta)]
     }
 }
 

@@ -57,8 +57,7 @@ const Q: [QuantityDecl; 3] = [
 pub struct IdealDcDc {
     name: String,
     k: f64,
-    eta: f64,
-    forward: bool,
+    eff: crate::generic::DirectedEfficiency,
     u: [Unknown; 5],
     slots: Option<[Slot; 8]>,
 }
@@ -78,8 +77,7 @@ impl IdealDcDc {
         IdealDcDc {
             name: name.into(),
             k,
-            eta,
-            forward: true,
+            eff: crate::generic::DirectedEfficiency::new(eta),
             u: [Unknown::GROUND; 5],
             slots: None,
         }
@@ -89,11 +87,7 @@ impl IdealDcDc {
         Ok(Self::new(name, p.get("k"), p.get("eta")))
     }
     fn factor(&self) -> f64 {
-        if self.forward {
-            self.eta
-        } else {
-            1.0 / self.eta
-        }
+        self.eff.factor()
     }
     fn p_in(&self, v: &View<'_>) -> f64 {
         v.across(self.u[0], self.u[1]) * v.x(self.u[4])
@@ -163,34 +157,26 @@ impl Component for IdealDcDc {
         false
     }
     fn has_events(&self) -> bool {
-        self.eta < 1.0
+        self.eff.is_lossy()
     }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let p1 = self.p_in(v);
-        if p1 == 0.0 || (p1 > 0.0) == self.forward {
-            return None;
-        }
-        let p0 = (v.x_prev(self.u[0]) - v.x_prev(self.u[1])) * v.x_prev(self.u[4]);
-        Some(v.crossing_time(p0, p1, 0.0))
+        self.eff.event_time(
+            v,
+            (v.x_prev(self.u[0]) - v.x_prev(self.u[1])) * v.x_prev(self.u[4]),
+            self.p_in(v),
+        )
     }
     fn has_accept(&self) -> bool {
-        self.eta < 1.0
+        self.eff.is_lossy()
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
-        let p = self.p_in(a.view());
-        if p != 0.0 && (p > 0.0) != self.forward {
-            self.forward = p > 0.0;
+        if self.eff.update(self.p_in(a.view())) {
             a.discontinuity();
         }
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let p = self.p_in(v);
-        let f = p >= 0.0;
-        let changed = p != 0.0 && f != self.forward;
-        if changed {
-            self.forward = f;
-        }
-        changed
+        self.eff.update(p)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Q
@@ -206,6 +192,6 @@ impl Component for IdealDcDc {
         self.p_in(v) - self.p_out(v)
     }
     fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("k", self.k), ("eta", self.eta)]
+        vec![("k", self.k), ("eta", self.eff.eta)]
     }
 }
