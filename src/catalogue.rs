@@ -34,10 +34,15 @@ fn usage(info: &ComponentInfo) -> String {
 /// One line per type.
 pub fn list() -> String {
     let mut s = String::new();
+    let w = registry::entries()
+        .iter()
+        .map(|e| e.info.type_name.len())
+        .max()
+        .unwrap_or(0);
     for e in registry::entries() {
         let i = e.info;
         let letter = i.letter.map(|l| l.to_string()).unwrap_or_else(|| "A".into());
-        let _ = writeln!(s, "{:<12} {:<2} {}", i.type_name, letter, i.doc);
+        let _ = writeln!(s, "{:<w$} {:<2} {}", i.type_name, letter, i.doc);
     }
     s
 }

@@ -281,3 +281,201 @@ fn relay_thermostat_holds_the_band() {
     assert!(st.events > 10, "{st:?}");
     assert!(lo > 311.15 - 1e-3 && hi < 315.15 + 1e-3, "[{lo}, {hi}]");
 }
+
+fn pid_on_a_ramp() -> Circuit {
+    let mut c = Circuit::new();
+    c.add(Constant::new("A", 3.0), &["a"]).unwrap();
+    c.add(Dynamic::integrator("E", 1.0, 0.0), &["a", "e"]).unwrap();
+    c.add(
+        Pi::pid("C1", 2.0, 5.0, 0.4, 0.05, f64::NEG_INFINITY, f64::INFINITY),
+        &["e", "y"],
+    )
+    .unwrap();
+    c
+}
+
+/// PID on a ramp error `e = a·t`: `y = kp·a·t + ki·a·t²/2 + kd·a·(1 − e^{−t/tf})`
+/// (the filtered derivative of a ramp), with every method at its order.
+#[test]
+fn pid_response_to_a_ramp_error() {
+    let (a, kp, ki, kd, tf) = (3.0, 2.0, 5.0, 0.4, 0.05);
+    let f = Fixture {
+        name: "PID on a ramp",
+        build: pid_on_a_ramp,
+        probes: vec!["v(y)"],
+        exact: Box::new(move |t| vec![kp * a * t + ki * a * t * t / 2.0 + kd * a * (1.0 - (-t / tf).exp())]),
+        tstop: 0.5,
+        h: 1e-3,
+        uic: false,
+    };
+    for m in Method::ALL {
+        let (p, errs) = observed_order(&f, m);
+        println!(
+            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
+            errs[0], errs[1], errs[2]
+        );
+        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
+    }
+}
+
+/// Anti-windup. A constant error `E` drives a PI into its upper limit `M`
+/// at `t₁ = (M − kp·E)/(ki·E)`. With clamping the integral then holds at
+/// `M − kp·E`; with back-calculation it relaxes to `M − kp·E + ki·E/kt` as
+/// `e^{−kt·(t − t₁)}`. At `t₂` the error reverses to `−E` and the output
+/// leaves the limit at once, from `−kp·E + x(t₂)`. The limit crossing is a
+/// located event, so both laws hold to the integration error of a linear
+/// ODE (1e-6 at h = 1e-4 with Gear-2, exact for the clamped ramp).
+#[test]
+fn pi_anti_windup_clamping_and_back_calculation() {
+    let (e0, kp, ki, m, t2) = (2.0, 0.5, 4.0, 3.0, 1.0);
+    let t1 = (m - kp * e0) / (ki * e0);
+    for kt in [0.0, 5.0] {
+        let mut c = Circuit::new();
+        c.add(Step::new("E", t2, e0, -e0), &["e"]).unwrap();
+        c.add(Pi::new("C1", kp, ki, -10.0, m).with_tracking(kt), &["e", "y"])
+            .unwrap();
+        let mut sim = c
+            .build(Options {
+                method: Method::Gear2,
+                ..Options::default()
+            })
+            .unwrap();
+        let cols = vec![sim.column("v(y)").unwrap(), sim.column("C1.x").unwrap()];
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(1e-4, 1.2), &cols, &mut s).unwrap();
+        let (y, x) = (s.column("v(y)").unwrap(), s.column("c1.x").unwrap());
+        let x_at = |t: f64| {
+            if t <= t1 {
+                ki * e0 * t
+            } else if kt == 0.0 {
+                m - kp * e0
+            } else {
+                let xinf = m - kp * e0 + ki * e0 / kt;
+                xinf + (m - kp * e0 - xinf) * (-kt * (t - t1)).exp()
+            }
+        };
+        let mut worst: f64 = 0.0;
+        for (k, &t) in s.time.iter().enumerate() {
+            if t > t2 + 1e-12 {
+                // After the reversal: inside the limits, x falls at ki·E.
+                let xe = x_at(t2) - ki * e0 * (t - t2);
+                worst = worst.max((x[k] - xe).abs()).max((y[k] - (-kp * e0 + xe)).abs());
+            } else {
+                let xe = x_at(t);
+                worst = worst.max((x[k] - xe).abs()).max((y[k] - (kp * e0 + xe).min(m)).abs());
+            }
+        }
+        println!("kt = {kt}: worst error {worst:.2e}");
+        assert!(worst < 1e-6, "kt = {kt}: {worst}");
+    }
+}
+
+/// Slew-rate limiter on a unit step at 0.1 s (rising 2/s, td = 10 ms): the
+/// output ramps at 2/s until the tracking error `1 − y` falls to
+/// `rising·td`, then approaches 1 as `e^{−(t − t*)/td}`. Tolerance 1e-4: the
+/// first-order error of BE on the tail (h/td = 1e-2 of an amplitude 0.02);
+/// the output never rises faster than `rising`.
+#[test]
+fn rate_limiter_ramps_then_tracks() {
+    use rcfsim::lib::signals::RateLimiter;
+    let (rise, td) = (2.0, 0.01);
+    let ts = 0.1 + (1.0 - rise * td) / rise;
+    for m in Method::ALL {
+        let mut c = Circuit::new();
+        c.add(Step::new("U", 0.1, 0.0, 1.0), &["u"]).unwrap();
+        c.add(RateLimiter::new("L1", rise, -rise, td), &["u", "y"]).unwrap();
+        let mut sim = c
+            .build(Options {
+                method: m,
+                ..Options::default()
+            })
+            .unwrap();
+        let cols = vec![sim.column("v(y)").unwrap()];
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(1e-4, 0.8), &cols, &mut s).unwrap();
+        let y = s.column("v(y)").unwrap();
+        let exact = |t: f64| {
+            if t <= 0.1 {
+                0.0
+            } else if t <= ts {
+                rise * (t - 0.1)
+            } else {
+                1.0 - rise * td * (-(t - ts) / td).exp()
+            }
+        };
+        let worst = s
+            .time
+            .iter()
+            .zip(&y)
+            .map(|(&t, v)| (v - exact(t)).abs())
+            .fold(0.0, f64::max);
+        let steepest = s
+            .time
+            .windows(2)
+            .zip(y.windows(2))
+            .map(|(t, y)| (y[1] - y[0]) / (t[1] - t[0]))
+            .fold(f64::NEG_INFINITY, f64::max);
+        println!("{m}: worst {worst:.2e}, steepest {steepest:.6}");
+        assert!(worst < 1e-4, "{m}: {worst}");
+        // The crossing into the limit is located by interpolating the rate
+        // between the left limit of the input's jump (rate 0) and the step's
+        // end; the sliver of tracking before it adds < 1e-3 to one slope.
+        assert!(steepest <= rise * (1.0 + 1e-3), "{m}: rises at {steepest}");
+    }
+}
+
+/// Power sensors: a shaft held at ω by a speed source turns a damper
+/// through a shaft power sensor (`P = d·ω²`), a sinusoidal voltage feeds a
+/// resistor through an electrical power sensor (`P = v²/R` at every step,
+/// the Newton solution of a bilinear row, to 1e-9 relative).
+#[test]
+fn power_sensors_measure_through_times_across() {
+    use rcfsim::lib::electrical::basic::Resistor;
+    use rcfsim::lib::electrical::sources::{VoltageSource, Waveform};
+    use rcfsim::lib::rotational::{Damper, SpeedSource};
+    let mut c = Circuit::new();
+    c.add(SpeedSource::new("W", 10.0), &["a", "0"]).unwrap();
+    c.add(
+        Transducer::new("P1", &Transducer::SHAFT_POWER_SENSOR, 1.0),
+        &["a", "b", "pm"],
+    )
+    .unwrap();
+    c.add(Damper::new("D", 2.0).unwrap(), &["b", "0"]).unwrap();
+    let wave = Waveform::Sin {
+        vo: 1.0,
+        va: 10.0,
+        freq: 50.0,
+        td: 0.0,
+        theta: 0.0,
+        phase: 0.0,
+    };
+    c.add(VoltageSource::new("V1", wave).unwrap(), &["p", "0"]).unwrap();
+    c.add(
+        Transducer::new("P2", &Transducer::POWER_SENSOR, 1.0),
+        &["p", "q", "q", "0", "pe"],
+    )
+    .unwrap();
+    c.add(Resistor::new("R1", 5.0).unwrap(), &["q", "0"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols: Vec<_> = ["v(pm)", "v(pe)", "v(p)"]
+        .iter()
+        .map(|p| sim.column(p).unwrap())
+        .collect();
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(1e-4, 0.04), &cols, &mut s).unwrap();
+    let (pm, pe, v) = (
+        s.column("v(pm)").unwrap(),
+        s.column("v(pe)").unwrap(),
+        s.column("v(p)").unwrap(),
+    );
+    for k in 0..s.time.len() {
+        assert!((pm[k] - 200.0).abs() < 1e-9 * 200.0, "shaft power {}", pm[k]);
+        let p = v[k] * v[k] / 5.0;
+        assert!(
+            (pe[k] - p).abs() <= 1e-9 * p.max(1.0),
+            "at {}: {} vs {p}",
+            s.time[k],
+            pe[k]
+        );
+    }
+}

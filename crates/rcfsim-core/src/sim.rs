@@ -961,6 +961,34 @@ impl Simulator {
         te
     }
 
+    /// An event located at the very start of the step just tried (the
+    /// previous solution sits on a threshold, say a PI output reaching its
+    /// limit exactly on a grid point): the discrete state changes at `t_prev`
+    /// itself. The event components settle their state to the one the
+    /// trial solution calls for ([`Component::settle`]); if any changed, the
+    /// step is redone from a discontinuity. Returns whether it changed.
+    fn switch_at_step_start(&mut self, t_new: f64, t_prev: f64) -> bool {
+        let v = View {
+            n: self.n,
+            x: &self.x,
+            x_prev: &self.x_prev,
+            store: &self.store,
+            time: t_new,
+            time_prev: t_prev,
+            mode: Mode::Tran,
+        };
+        let mut changed = false;
+        for &i in &self.ev_comps {
+            changed |= self.comps.get_mut(i).settle(&v);
+        }
+        if changed {
+            self.generation += 1;
+            self.depth = 1;
+            self.stats.events += 1;
+        }
+        changed
+    }
+
     fn energy_now(&self) -> (f64, f64, f64) {
         let v = self.view();
         let (mut s, mut p_in, mut p_d) = (0.0, 0.0, 0.0);
@@ -1178,13 +1206,19 @@ impl Simulator {
                 }
                 if let Some(te) = self.event_time(target, t) {
                     let tol = self.opts.event_tol * h_nom;
-                    if te < target - tol && event_retries < 50 && te - t > hmin {
+                    if te < target - tol && event_retries < 50 {
                         self.stats.rejected_event += 1;
                         event_retries += 1;
-                        self.x.copy_from_slice(&self.x_prev);
-                        target = (te + 0.5 * tol).min(target);
-                        at_bp = false;
-                        continue;
+                        if te - t > hmin {
+                            self.x.copy_from_slice(&self.x_prev);
+                            target = (te + 0.5 * tol).min(target);
+                            at_bp = false;
+                            continue;
+                        }
+                        if self.switch_at_step_start(target, t) {
+                            self.x.copy_from_slice(&self.x_prev);
+                            continue;
+                        }
                     }
                 }
                 self.eval_probes(cols);
@@ -1287,13 +1321,19 @@ impl Simulator {
                 }
                 if let Some(te) = self.event_time(target, t) {
                     let tol = self.opts.event_tol * spec.step.min(tmax);
-                    if te < target - tol && event_retries < 50 && te - t > hmin {
+                    if te < target - tol && event_retries < 50 {
                         self.stats.rejected_event += 1;
                         event_retries += 1;
-                        self.x.copy_from_slice(&self.x_prev);
-                        target = (te + 0.5 * tol).min(target);
-                        at_bp = false;
-                        continue;
+                        if te - t > hmin {
+                            self.x.copy_from_slice(&self.x_prev);
+                            target = (te + 0.5 * tol).min(target);
+                            at_bp = false;
+                            continue;
+                        }
+                        if self.switch_at_step_start(target, t) {
+                            self.x.copy_from_slice(&self.x_prev);
+                            continue;
+                        }
                     }
                 }
                 // Truncation error.

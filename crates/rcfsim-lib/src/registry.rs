@@ -32,13 +32,28 @@ pub struct Entry {
     pub add: Option<AddFn>,
 }
 
+/// An `add` for a transducer type (one implementation, many types).
+macro_rules! transducer {
+    ($konst:ident) => {
+        Entry {
+            info: &crate::signals::Transducer::$konst,
+            add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+                c.add(
+                    crate::signals::Transducer::from_params(n, &crate::signals::Transducer::$konst, p)?,
+                    nodes,
+                )
+            }),
+        }
+    };
+}
+
 macro_rules! adder {
     ($t:ty) => {
         Some(|c: &mut Circuit, name: &str, nodes: &[&str], p: &ParamValues| c.add(<$t>::from_params(name, p)?, nodes))
     };
 }
 
-static ENTRIES: [Entry; 63] = [
+static ENTRIES: &[Entry] = &[
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -257,154 +272,39 @@ static ENTRIES: [Entry; 63] = [
         add: adder!(crate::signals::Pi),
     },
     Entry {
-        info: &crate::signals::Transducer::VOLTAGE_SENSOR,
+        info: &crate::signals::Pi::PID,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VOLTAGE_SENSOR, p)?,
-                nodes,
-            )
+            c.add(crate::signals::Pi::pid_from_params(n, p)?, nodes)
         }),
     },
     Entry {
-        info: &crate::signals::Transducer::SPEED_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::SPEED_SENSOR, p)?,
-                nodes,
-            )
-        }),
+        info: &crate::signals::RateLimiter::INFO,
+        add: adder!(crate::signals::RateLimiter),
     },
-    Entry {
-        info: &crate::signals::Transducer::VELOCITY_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VELOCITY_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::TEMPERATURE_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TEMPERATURE_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::CURRENT_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::CURRENT_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::TORQUE_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TORQUE_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::FORCE_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::FORCE_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::HEAT_FLOW_SENSOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::HEAT_FLOW_SENSOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::CURRENT_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::CURRENT_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::TORQUE_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TORQUE_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::FORCE_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::FORCE_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::HEAT_FLOW_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::HEAT_FLOW_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::VOLTAGE_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VOLTAGE_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::SPEED_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::SPEED_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::VELOCITY_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::VELOCITY_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
-    Entry {
-        info: &crate::signals::Transducer::TEMPERATURE_ACTUATOR,
-        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
-            c.add(
-                crate::signals::Transducer::from_params(n, &crate::signals::Transducer::TEMPERATURE_ACTUATOR, p)?,
-                nodes,
-            )
-        }),
-    },
+    transducer!(POWER_SENSOR),
+    transducer!(SHAFT_POWER_SENSOR),
+    transducer!(TRANSLATIONAL_POWER_SENSOR),
+    transducer!(VOLTAGE_SENSOR),
+    transducer!(SPEED_SENSOR),
+    transducer!(VELOCITY_SENSOR),
+    transducer!(TEMPERATURE_SENSOR),
+    transducer!(CURRENT_SENSOR),
+    transducer!(TORQUE_SENSOR),
+    transducer!(FORCE_SENSOR),
+    transducer!(HEAT_FLOW_SENSOR),
+    transducer!(CURRENT_ACTUATOR),
+    transducer!(TORQUE_ACTUATOR),
+    transducer!(FORCE_ACTUATOR),
+    transducer!(HEAT_FLOW_ACTUATOR),
+    transducer!(VOLTAGE_ACTUATOR),
+    transducer!(SPEED_ACTUATOR),
+    transducer!(VELOCITY_ACTUATOR),
+    transducer!(TEMPERATURE_ACTUATOR),
 ];
 
 /// Every registered type.
 pub fn entries() -> &'static [Entry] {
-    &ENTRIES
+    ENTRIES
 }
 
 /// The type named `name` (case-insensitive).

@@ -465,22 +465,55 @@ impl Component for Dynamic {
 
 // ---------------------------------------------------------------------------
 
-static PI_P: [ParamSpec; 4] = [
+static PI_P: [ParamSpec; 5] = [
     ParamSpec::new("kp", "1", Default::Required, "proportional gain"),
     ParamSpec::new("ki", "1/s", Default::Required, "integral gain"),
     ParamSpec::new("min", "1", Default::Value(f64::NEG_INFINITY), "lower output limit"),
     ParamSpec::new("max", "1", Default::Value(f64::INFINITY), "upper output limit"),
+    ParamSpec::new(
+        "kt",
+        "1/s",
+        Default::Value(0.0),
+        "anti-windup: 0 clamps (the integral stops on a limit); kt > 0 resets it by back-calculation, dx/dt = ki·e + kt·(y − v)",
+    )
+    .constraint(Constraint::NonNegative),
+];
+static PID_P: [ParamSpec; 7] = [
+    ParamSpec::new("kp", "1", Default::Required, "proportional gain"),
+    ParamSpec::new("ki", "1/s", Default::Required, "integral gain"),
+    ParamSpec::new("kd", "s", Default::Required, "derivative gain"),
+    ParamSpec::new("tf", "s", Default::Required, "time constant of the derivative's first-order filter")
+        .constraint(Constraint::Positive),
+    ParamSpec::new("min", "1", Default::Value(f64::NEG_INFINITY), "lower output limit"),
+    ParamSpec::new("max", "1", Default::Value(f64::INFINITY), "upper output limit"),
+    ParamSpec::new(
+        "kt",
+        "1/s",
+        Default::Value(0.0),
+        "anti-windup: 0 clamps (the integral stops on a limit); kt > 0 resets it by back-calculation, dx/dt = ki·e + kt·(y − v)",
+    )
+    .constraint(Constraint::NonNegative),
 ];
 const T_PI: [TerminalDecl; 2] = [sig("e"), sig("y")];
 const PI_STATE: [InternalDecl; 1] = [InternalDecl {
     name: "x",
     nature: Nature::across(Domain::Signal),
 }];
+const PID_STATE: [InternalDecl; 2] = [
+    InternalDecl {
+        name: "x",
+        nature: Nature::across(Domain::Signal),
+    },
+    InternalDecl {
+        name: "w",
+        nature: Nature::across(Domain::Signal),
+    },
+];
 const PI_Q: [QuantityDecl; 2] = [
     QuantityDecl {
         name: "y",
         unit: "1",
-        doc: "the output, kp·e + x within [min, max]",
+        doc: "the output, v = kp·e + x (+ d) within [min, max]",
     },
     QuantityDecl {
         name: "x",
@@ -488,50 +521,110 @@ const PI_Q: [QuantityDecl; 2] = [
         doc: "the integral part",
     },
 ];
+const PID_Q: [QuantityDecl; 3] = [
+    PI_Q[0],
+    PI_Q[1],
+    QuantityDecl {
+        name: "d",
+        unit: "1",
+        doc: "the filtered derivative part, kd/tf·(e − w) with tf·dw/dt = e − w",
+    },
+];
 
-/// PI controller with output limits and anti-windup by clamping: while the
-/// output sits on a limit and the error pushes further out, the integral
-/// stops. Entering and leaving a limit are located events.
+/// PI or PID controller with output limits and anti-windup.
+///
+/// ```text
+/// v = kp·e + x + d,  d = kd·s/(1 + tf·s)·e  (PID only: d = kd/tf·(e − w), tf·dw/dt = e − w)
+/// y = clamp(v, min, max)
+/// dx/dt = ki·e                      inside the limits
+/// dx/dt = 0                         on a limit, kt = 0 (clamping)
+/// dx/dt = ki·e + kt·(y − v)         on a limit, kt > 0 (back-calculation reset)
+/// ```
+///
+/// Entering and leaving a limit are located events; between them each
+/// region is linear. At the operating point `x = 0` and `w = e`.
 #[derive(Debug, Clone)]
 pub struct Pi {
     name: String,
+    info: &'static ComponentInfo,
     kp: f64,
     ki: f64,
+    kd: f64,
+    tf: f64,
+    kt: f64,
     min: f64,
     max: f64,
     /// −1 on the lower limit, +1 on the upper, 0 inside.
     region: i8,
-    u: (Unknown, Unknown, Unknown),
-    slots: Option<[Slot; 5]>,
-    q: Option<StateId>,
+    /// e, y, x, w (w = GROUND for a PI).
+    u: [Unknown; 4],
+    slots: Option<[Slot; 9]>,
+    q: Option<[StateId; 2]>,
 }
 
 impl Pi {
-    /// Type description.
+    /// `pi`.
     pub const INFO: ComponentInfo = ComponentInfo {
         type_name: "pi",
         letter: None,
-        doc: "PI controller y = kp·e + ki·∫e within [min, max], anti-windup by clamping",
+        doc: "PI controller y = kp·e + ki·∫e within [min, max]; anti-windup by clamping or back-calculation (kt)",
         terminals: &T_PI,
         params: &PI_P,
         quantities: &PI_Q,
     };
-    /// A PI controller.
+    /// `pid`.
+    pub const PID: ComponentInfo = ComponentInfo {
+        type_name: "pid",
+        letter: None,
+        doc: "PID controller y = kp·e + ki·∫e + kd·s/(1+tf·s)·e within [min, max]; anti-windup by clamping or back-calculation (kt)",
+        terminals: &T_PI,
+        params: &PID_P,
+        quantities: &PID_Q,
+    };
+    /// A PI controller with clamping anti-windup.
     pub fn new(name: &str, kp: f64, ki: f64, min: f64, max: f64) -> Self {
         Pi {
             name: name.into(),
+            info: &Self::INFO,
             kp,
             ki,
+            kd: 0.0,
+            tf: 1.0,
+            kt: 0.0,
             min,
             max,
             region: 0,
-            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
+            u: [Unknown::GROUND; 4],
             slots: None,
             q: None,
         }
     }
-    /// From resolved parameters.
+    /// A PID controller with clamping anti-windup (`tf` > 0: the
+    /// derivative's filter time constant).
+    pub fn pid(name: &str, kp: f64, ki: f64, kd: f64, tf: f64, min: f64, max: f64) -> Self {
+        Pi {
+            info: &Self::PID,
+            kd,
+            tf,
+            ..Self::new(name, kp, ki, min, max)
+        }
+    }
+    /// Back-calculation anti-windup with tracking gain `kt` (0: clamping).
+    pub fn with_tracking(mut self, kt: f64) -> Self {
+        self.kt = kt;
+        self
+    }
+    /// `pi` from resolved parameters.
     pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let (min, max) = Self::limits(name, p)?;
+        Ok(Self::new(name, p.get("kp"), p.get("ki"), min, max).with_tracking(p.get("kt")))
+    }
+    /// `pid` from resolved parameters.
+    pub fn pid_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let (min, max) = Self::limits(name, p)?;
+        Ok(Self::pid(name, p.get("kp"), p.get("ki"), p.get("kd"), p.get("tf"), min, max).with_tracking(p.get("kt")))
+    }
+    fn limits(name: &str, p: &ParamValues) -> Result<(f64, f64), BuildError> {
         let (min, max) = (p.get("min"), p.get("max"));
         if min >= max {
             return Err(BuildError::BadParameter {
@@ -541,75 +634,156 @@ impl Pi {
                 expected: format!("a value above min = {min}"),
             });
         }
-        Ok(Self::new(name, p.get("kp"), p.get("ki"), min, max))
+        Ok((min, max))
     }
-    /// The region the unclamped output `v` calls for (the integral is
-    /// frozen while the output sits on a limit).
-    fn region_of(&self, v: f64) -> i8 {
-        if v > self.max {
-            1
-        } else if v < self.min {
-            -1
+    fn is_pid(&self) -> bool {
+        self.info.type_name == Self::PID.type_name
+    }
+    /// The unclamped output `v = kp·e + x + kd/tf·(e − w)`.
+    fn unclamped(&self, e: f64, x: f64, w: f64) -> f64 {
+        let d = if self.is_pid() {
+            self.kd / self.tf * (e - w)
         } else {
-            0
-        }
+            0.0
+        };
+        self.kp * e + x + d
+    }
+    fn unclamped_at(&self, v: &View<'_>, prev: bool) -> f64 {
+        let [e, _, x, w] = self.u;
+        let get = |u: Unknown| if prev { v.x_prev(u) } else { v.x(u) };
+        let wv = if self.is_pid() { get(w) } else { 0.0 };
+        self.unclamped(get(e), get(x), wv)
+    }
+    /// The region the unclamped output `v` calls for; on a limit it stays
+    /// there while `v` sits exactly on it (no chatter at the boundary).
+    fn region_of(&self, v: f64) -> i8 {
+        sticky_region(self.region, v, self.min, self.max)
+    }
+}
+
+/// The region of `v` against `[lo, hi]` (−1 below, 0 inside, +1 above),
+/// staying on a limit while `v` equals it.
+fn sticky_region(now: i8, v: f64, lo: f64, hi: f64) -> i8 {
+    if v > hi || (now == 1 && v == hi) {
+        1
+    } else if v < lo || (now == -1 && v == lo) {
+        -1
+    } else {
+        0
     }
 }
 
 impl Component for Pi {
-    named!();
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
     fn terminals(&self) -> &[TerminalDecl] {
         &T_PI
     }
     fn internals(&self) -> &[InternalDecl] {
-        &PI_STATE
+        if self.is_pid() {
+            &PID_STATE
+        } else {
+            &PI_STATE
+        }
     }
     fn topology(&self) -> Vec<Branch> {
         drives(1)
     }
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
         let (e, y, x) = (s.terminal(0), s.terminal(1), s.internal(0));
-        self.u = (e, y, x);
-        self.slots = Some([s.slot(y, y), s.slot(y, e), s.slot(y, x), s.slot(x, x), s.slot(x, e)]);
-        self.q = Some(s.linear_state("integral", 1e-12, &[(x, 1.0)]));
+        let w = if self.is_pid() { s.internal(1) } else { Unknown::GROUND };
+        self.u = [e, y, x, w];
+        self.slots = Some([
+            s.slot(y, y),
+            s.slot(y, e),
+            s.slot(y, x),
+            s.slot(y, w),
+            s.slot(x, x),
+            s.slot(x, e),
+            s.slot(x, w),
+            s.slot(w, w),
+            s.slot(w, e),
+        ]);
+        let qx = s.linear_state("integral", 1e-12, &[(x, 1.0)]);
+        let qw = if self.is_pid() {
+            s.linear_state("derivative filter", 1e-12, &[(w, self.tf)])
+        } else {
+            qx
+        };
+        self.q = Some([qx, qw]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = self.slots.expect("set up");
-        let (_, y, x) = self.u;
-        let xv = l.x(x);
-        let (qd, a0) = l.integrate(self.q.expect("set up"), xv);
-        // Output row.
+        let [qx, qw] = self.q.expect("set up");
+        let [_, y, x, w] = self.u;
+        let pid = self.is_pid();
+        let dg = if pid { self.kd / self.tf } else { 0.0 };
+        let tran = l.mode() == Mode::Tran;
+        // Output row: y = v inside the limits, the limit on one.
         l.add_g(s[0], 1.0);
         match self.region {
             0 => {
-                l.add_g(s[1], -self.kp);
+                l.add_g(s[1], -(self.kp + dg));
                 l.add_g(s[2], -1.0);
+                if pid {
+                    l.add_g(s[3], dg);
+                }
             }
             1 => l.add_b(y, self.max),
             _ => l.add_b(y, self.min),
         }
-        // Integral row: dx/dt = ki·e inside the limits, 0 on them; at the
-        // operating point x holds its value (0).
-        if l.mode() == Mode::Tran && self.region == 0 {
-            l.add_g(s[3], a0);
-            l.add_g(s[4], -self.ki);
-            l.add_b(x, a0 * xv - qd);
-        } else if l.mode() == Mode::Tran {
-            l.add_g(s[3], a0);
-            l.add_b(x, a0 * xv - qd);
+        // Integral row.
+        let xv = l.x(x);
+        let (qd, a0) = l.integrate(qx, xv);
+        if !tran {
+            // At the operating point x holds its value (0).
+            l.add_g(s[4], 1.0);
         } else {
-            l.add_g(s[3], 1.0);
+            // a0·x + hist = ki·e (+ kt·(lim − v) on a limit).
+            l.add_g(s[4], a0);
+            l.add_b(x, a0 * xv - qd);
+            match (self.region, self.kt > 0.0) {
+                (0, _) => l.add_g(s[5], -self.ki),
+                (_, false) => {}
+                (r, true) => {
+                    let lim = if r > 0 { self.max } else { self.min };
+                    l.add_g(s[5], -self.ki + self.kt * (self.kp + dg));
+                    l.add_g(s[4], self.kt);
+                    if pid {
+                        l.add_g(s[6], -self.kt * dg);
+                    }
+                    l.add_b(x, self.kt * lim);
+                }
+            }
+        }
+        // Derivative filter: tf·dw/dt + w − e = 0 (w = e at the operating point).
+        if pid {
+            let wv = l.x(w);
+            let (qd, a0) = l.integrate(qw, self.tf * wv);
+            if tran {
+                l.add_g(s[7], a0 * self.tf + 1.0);
+                l.add_b(w, a0 * self.tf * wv - qd);
+            } else {
+                l.add_g(s[7], 1.0);
+            }
+            l.add_g(s[8], -1.0);
         }
         Ok(())
     }
-    fn has_events(&self) -> bool {
+    fn needs_rhs_load(&self) -> bool {
+        // On a limit its output row carries the limit.
         true
     }
+    fn has_events(&self) -> bool {
+        self.min.is_finite() || self.max.is_finite()
+    }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let (e, _, x) = self.u;
-        let unclamped = |e: f64, x: f64| self.kp * e + x;
-        let (v0, v1) = (unclamped(v.x_prev(e), v.x_prev(x)), unclamped(v.x(e), v.x(x)));
+        let (v0, v1) = (self.unclamped_at(v, true), self.unclamped_at(v, false));
         let next = self.region_of(v1);
         if next == self.region {
             return None;
@@ -621,25 +795,204 @@ impl Component for Pi {
         Some(v.crossing_time(v0, v1, thr))
     }
     fn has_accept(&self) -> bool {
-        true
+        self.has_events()
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
-        let (e, _, x) = self.u;
-        let v = a.view();
-        let next = self.region_of(self.kp * v.x(e) + v.x(x));
+        let next = self.region_of(self.unclamped_at(a.view(), false));
         if next != self.region {
             self.region = next;
             a.discontinuity();
         }
     }
+    fn settle(&mut self, v: &View<'_>) -> bool {
+        let next = self.region_of(self.unclamped_at(v, false));
+        let changed = next != self.region;
+        self.region = next;
+        changed
+    }
     fn quantities(&self) -> &[QuantityDecl] {
-        &PI_Q
+        self.info.quantities
     }
     fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let [e, y, x, w] = self.u;
         match k {
-            0 => v.x(self.u.1),
-            _ => v.x(self.u.2),
+            0 => v.x(y),
+            1 => v.x(x),
+            _ => self.kd / self.tf * (v.x(e) - v.x(w)),
         }
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+static RATE_P: [ParamSpec; 3] = [
+    ParamSpec::new("rising", "1/s", Default::Required, "largest rate of rise").constraint(Constraint::Positive),
+    ParamSpec::new(
+        "falling",
+        "1/s",
+        Default::Unset,
+        "largest rate of fall, negative (default −rising)",
+    ),
+    ParamSpec::new(
+        "td",
+        "s",
+        Default::Value(1e-3),
+        "time constant of the tracking inside the rate limits",
+    )
+    .constraint(Constraint::Positive),
+];
+
+/// Slew-rate limiter, as Modelica's `SlewRateLimiter`:
+///
+/// ```text
+/// dy/dt = clamp((u − y)/td, falling, rising)
+/// ```
+///
+/// Inside the limits the output follows the input as a first-order lag of
+/// time constant `td` (keep `td` above a few steps with the trapezoidal
+/// rule, which rings on a stiff lag; BE and Gear-2 do not); on a limit it
+/// ramps at the limit. Entering and leaving a limit are located events.
+/// At the operating point `y = u`.
+#[derive(Debug, Clone)]
+pub struct RateLimiter {
+    name: String,
+    rising: f64,
+    falling: f64,
+    td: f64,
+    region: i8,
+    row: Row,
+    q: Option<StateId>,
+}
+
+impl RateLimiter {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "rate_limiter",
+        letter: None,
+        doc: "slew-rate limiter dy/dt = clamp((u − y)/td, falling, rising)",
+        terminals: &T_SISO,
+        params: &RATE_P,
+        quantities: &Y,
+    };
+    /// A rate limiter.
+    pub fn new(name: &str, rising: f64, falling: f64, td: f64) -> Self {
+        RateLimiter {
+            name: name.into(),
+            rising,
+            falling,
+            td,
+            region: 0,
+            row: Row::default(),
+            q: None,
+        }
+    }
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let rising = p.get("rising");
+        let falling = p.opt("falling").unwrap_or(-rising);
+        if falling >= 0.0 {
+            return Err(BuildError::BadParameter {
+                component: name.into(),
+                param: "falling".into(),
+                value: falling,
+                expected: "a negative rate".into(),
+            });
+        }
+        Ok(Self::new(name, rising, falling, p.get("td")))
+    }
+    fn rate(&self, v: &View<'_>, prev: bool) -> f64 {
+        let (u, y) = (self.row.input_unknowns[0], self.row.y());
+        if prev {
+            (v.x_prev(u) - v.x_prev(y)) / self.td
+        } else {
+            (v.x(u) - v.x(y)) / self.td
+        }
+    }
+    fn region_of(&self, r: f64) -> i8 {
+        sticky_region(self.region, r, self.falling, self.rising)
+    }
+}
+
+impl Component for RateLimiter {
+    named!();
+    fn terminals(&self) -> &[TerminalDecl] {
+        &T_SISO
+    }
+    fn topology(&self) -> Vec<Branch> {
+        drives(1)
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (u, y) = (s.terminal(0), s.terminal(1));
+        self.row = Row::reserve(s, y, &[u]);
+        self.q = Some(s.linear_state("output", 1e-12, &[(y, 1.0)]));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (d, su) = (self.row.diag.expect("set up"), self.row.inputs[0]);
+        let y = self.row.y();
+        let yv = l.x(y);
+        let (qd, a0) = l.integrate(self.q.expect("set up"), yv);
+        if l.mode() != Mode::Tran {
+            l.add_g(d, 1.0);
+            l.add_g(su, -1.0);
+            return Ok(());
+        }
+        match self.region {
+            // td·dy/dt + y − u = 0.
+            0 => {
+                l.add_g(d, self.td * a0 + 1.0);
+                l.add_g(su, -1.0);
+                l.add_b(y, self.td * (a0 * yv - qd));
+            }
+            // dy/dt = limit.
+            r => {
+                let rate = if r > 0 { self.rising } else { self.falling };
+                l.add_g(d, a0);
+                l.add_b(y, a0 * yv - qd + rate);
+            }
+        }
+        Ok(())
+    }
+    fn has_events(&self) -> bool {
+        true
+    }
+    fn event_time(&self, v: &View<'_>) -> Option<f64> {
+        let (r0, r1) = (self.rate(v, true), self.rate(v, false));
+        let next = self.region_of(r1);
+        if next == self.region {
+            return None;
+        }
+        let thr = match (self.region, next) {
+            (_, 1) | (1, _) => self.rising,
+            _ => self.falling,
+        };
+        Some(v.crossing_time(r0, r1, thr))
+    }
+    fn has_accept(&self) -> bool {
+        true
+    }
+    fn accept(&mut self, a: &mut Accept<'_>) {
+        let next = self.region_of(self.rate(a.view(), false));
+        if next != self.region {
+            self.region = next;
+            a.discontinuity();
+        }
+    }
+    fn settle(&mut self, v: &View<'_>) -> bool {
+        if v.mode() != Mode::Tran {
+            // At the operating point y = u: inside the limits.
+            return false;
+        }
+        let next = self.region_of(self.rate(v, false));
+        let changed = next != self.region;
+        self.region = next;
+        changed
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Y
+    }
+    fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
+        v.x(self.row.y())
     }
 }
 
@@ -659,6 +1012,17 @@ enum Kind {
     ThroughActuator,
     /// `x(a) − x(b) = k·u`: terminals `u`, `a`, `b`; internal: its through.
     AcrossActuator,
+    /// In line between `a` and `b` as a through sensor, `y` = the through
+    /// variable times an across: `x(a)` against the reference (terminals
+    /// `a`, `b`, `y`: shaft or translational power), or `x(pv) − x(nv)`
+    /// (terminals `a`, `b`, `pv`, `nv`, `y`: electrical power).
+    PowerSensor,
+}
+
+impl Kind {
+    const fn is_sensor(self) -> bool {
+        matches!(self, Kind::AcrossSensor | Kind::ThroughSensor | Kind::PowerSensor)
+    }
 }
 
 /// A sensor or an actuator of one domain.
@@ -701,8 +1065,8 @@ macro_rules! transducers {
                     letter: None,
                     doc: $doc,
                     terminals: &[$(TerminalDecl::new($term, Domain::$dom)),*],
-                    params: if matches!(Kind::$kind, Kind::AcrossSensor | Kind::ThroughSensor) { &NO_P } else { &K_P },
-                    quantities: if matches!(Kind::$kind, Kind::AcrossSensor | Kind::ThroughSensor) { &Q_SENSOR } else { &Q_ACTUATOR },
+                    params: if Kind::$kind.is_sensor() { &NO_P } else { &K_P },
+                    quantities: if Kind::$kind.is_sensor() { &Q_SENSOR } else { &Q_ACTUATOR },
                 };
             )*
             /// Every sensor and actuator type, with its kind and internals.
@@ -747,6 +1111,9 @@ transducers! {
     SPEED_ACTUATOR, AcrossActuator, "speed_actuator", "ω(a) − ω(b) = k·u", ["u": Signal, "a": Rotational, "b": Rotational], &I_R;
     VELOCITY_ACTUATOR, AcrossActuator, "velocity_actuator", "v(a) − v(b) = k·u", ["u": Signal, "a": Translational, "b": Translational], &I_T;
     TEMPERATURE_ACTUATOR, AcrossActuator, "temperature_actuator", "T(a) − T(b) = k·u", ["u": Signal, "a": Thermal, "b": Thermal], &I_H;
+    POWER_SENSOR, PowerSensor, "power_sensor", "in line from a to b: signal y = the current from a to b times v(pv) − v(nv)", ["a": Electrical, "b": Electrical, "pv": Electrical, "nv": Electrical, "y": Signal], &I_E;
+    SHAFT_POWER_SENSOR, PowerSensor, "shaft_power_sensor", "in line from a to b: signal y = the torque from a to b times ω(a)", ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
+    TRANSLATIONAL_POWER_SENSOR, PowerSensor, "translational_power_sensor", "in line from a to b: signal y = the force from a to b times v(a)", ["a": Translational, "b": Translational, "y": Signal], &I_T;
 }
 
 impl Transducer {
@@ -803,6 +1170,14 @@ impl Component for Transducer {
                 Branch::new(0, 1, BranchKind::AcrossSource),
                 Branch::new(2, Branch::REFERENCE, BranchKind::AcrossSource),
             ],
+            Kind::PowerSensor => vec![
+                Branch::new(0, 1, BranchKind::AcrossSource),
+                Branch::new(
+                    self.info.terminals.len() - 1,
+                    Branch::REFERENCE,
+                    BranchKind::AcrossSource,
+                ),
+            ],
             Kind::ThroughActuator => vec![Branch::new(1, 2, BranchKind::ThroughSource)],
             Kind::AcrossActuator => vec![Branch::new(1, 2, BranchKind::AcrossSource)],
         }
@@ -827,6 +1202,26 @@ impl Component for Transducer {
                 self.u = vec![a, b, y, j];
                 return Ok(());
             }
+            Kind::PowerSensor => {
+                let (a, b, j) = (t[0], t[1], s.internal(0));
+                let (pv, nv, y) = if t.len() == 5 {
+                    (t[2], t[3], t[4])
+                } else {
+                    (a, Unknown::GROUND, t[2])
+                };
+                self.slots = vec![
+                    s.slot(a, j),
+                    s.slot(b, j),
+                    s.slot(j, a),
+                    s.slot(j, b),
+                    s.slot(y, y),
+                    s.slot(y, j),
+                    s.slot(y, pv),
+                    s.slot(y, nv),
+                ];
+                self.u = vec![a, b, y, j, pv, nv];
+                return Ok(());
+            }
             Kind::ThroughActuator => {
                 let (u, a, b) = (t[0], t[1], t[2]);
                 self.slots = vec![s.slot(a, u), s.slot(b, u)];
@@ -843,11 +1238,23 @@ impl Component for Transducer {
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = &self.slots;
+        if self.kind == Kind::PowerSensor {
+            // y − j·w = 0 with w = x(pv) − x(nv), linearised at (j₀, w₀):
+            // y − w₀·j − j₀·w = −j₀·w₀.
+            let (y, j, pv, nv) = (self.u[2], self.u[3], self.u[4], self.u[5]);
+            let (jv, wv) = (l.x(j), l.x(pv) - l.x(nv));
+            for (slot, v) in s.iter().zip([1.0, -1.0, 1.0, -1.0, 1.0, -wv, -jv, jv]) {
+                l.add_g(*slot, v);
+            }
+            l.add_b(y, -jv * wv);
+            return Ok(());
+        }
         let g: &[f64] = match self.kind {
             Kind::AcrossSensor => &[1.0, -1.0],
             Kind::ThroughSensor => &[1.0, -1.0, 1.0, -1.0, 1.0, -1.0],
             Kind::ThroughActuator => &[self.k, -self.k],
             Kind::AcrossActuator => &[1.0, -1.0, 1.0, -1.0, -self.k],
+            Kind::PowerSensor => unreachable!("loaded above"),
         };
         for (slot, v) in s.iter().zip(g) {
             l.add_g(*slot, *v);
@@ -855,7 +1262,10 @@ impl Component for Transducer {
         Ok(())
     }
     fn needs_rhs_load(&self) -> bool {
-        false
+        self.kind == Kind::PowerSensor
+    }
+    fn is_linear(&self) -> bool {
+        self.kind != Kind::PowerSensor
     }
     fn quantities(&self) -> &[QuantityDecl] {
         self.info.quantities
@@ -863,7 +1273,7 @@ impl Component for Transducer {
     fn quantity(&self, _k: usize, v: &View<'_>) -> f64 {
         match self.kind {
             Kind::AcrossSensor => v.x(self.u[1]),
-            Kind::ThroughSensor => v.x(self.u[2]),
+            Kind::ThroughSensor | Kind::PowerSensor => v.x(self.u[2]),
             Kind::ThroughActuator | Kind::AcrossActuator => self.k * v.x(self.u[0]),
         }
     }
@@ -873,7 +1283,7 @@ impl Component for Transducer {
             Kind::ThroughActuator => self.k * v.x(self.u[0]) * v.across(self.u[2], self.u[1]),
             // Its through variable j flows into a: it delivers −(x_a − x_b)·j.
             Kind::AcrossActuator => -v.across(self.u[1], self.u[2]) * v.x(self.u[3]),
-            Kind::AcrossSensor | Kind::ThroughSensor => 0.0,
+            Kind::AcrossSensor | Kind::ThroughSensor | Kind::PowerSensor => 0.0,
         }
     }
 }
