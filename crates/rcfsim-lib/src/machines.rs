@@ -547,3 +547,407 @@ impl Component for MapMachine {
         vec![("tau_max", self.tau_max), ("p_max", self.p_max), ("eta", self.eta)]
     }
 }
+
+// ---------------------------------------------------------------------------
+
+/// Terminals of the PMSM with its averaged inverter.
+const PMSM_TERMS: [TerminalDecl; 7] = [
+    TerminalDecl::new("p", Domain::Electrical),
+    TerminalDecl::new("n", Domain::Electrical),
+    TerminalDecl::new("shaft", Domain::Rotational),
+    TerminalDecl::new("vd", Domain::Signal),
+    TerminalDecl::new("vq", Domain::Signal),
+    TerminalDecl::new("id", Domain::Signal),
+    TerminalDecl::new("iq", Domain::Signal),
+];
+const PMSM_CURRENTS: [InternalDecl; 2] = [
+    InternalDecl {
+        name: "id",
+        nature: Nature::through(Domain::Electrical),
+    },
+    InternalDecl {
+        name: "iq",
+        nature: Nature::through(Domain::Electrical),
+    },
+];
+static PMSM_PARAMS: [ParamSpec; 10] = [
+    ParamSpec::new("rs", "Ohm", Default::Required, "stator resistance per phase").constraint(Constraint::NonNegative),
+    ParamSpec::new("ld", "H", Default::Required, "d-axis inductance").constraint(Constraint::Positive),
+    ParamSpec::new("lq", "H", Default::Required, "q-axis inductance").constraint(Constraint::Positive),
+    ParamSpec::new("psi", "Wb", Default::Required, "permanent-magnet flux linkage").constraint(Constraint::NonNegative),
+    ParamSpec::new("pp", "1", Default::Required, "pole pairs").constraint(Constraint::Positive),
+    ParamSpec::new("j", "kg*m^2", Default::Required, "rotor inertia").constraint(Constraint::Positive),
+    ParamSpec::new("b", "N*m*s/rad", Default::Value(0.0), "viscous friction").constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "vlimit",
+        "1",
+        Default::Value(1.0),
+        "1: the inverter limits |v_dq| to v_dc/√3 (space-vector modulation's linear range), scaling the command; 0: no limit",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
+    ParamSpec::new(
+        "v_min",
+        "V",
+        Default::Value(1.0),
+        "bus voltage below which the DC current is computed at v_min",
+    )
+    .constraint(Constraint::Positive),
+    ParamSpec::new("wic", "rad/s", Default::Unset, "initial shaft speed (with UIC)"),
+];
+const PMSM_Q: [QuantityDecl; 9] = [
+    QuantityDecl {
+        name: "id",
+        unit: "A",
+        doc: "d-axis current (amplitude-invariant)",
+    },
+    QuantityDecl {
+        name: "iq",
+        unit: "A",
+        doc: "q-axis current",
+    },
+    QuantityDecl {
+        name: "w",
+        unit: "rad/s",
+        doc: "shaft speed (mechanical)",
+    },
+    QuantityDecl {
+        name: "torque",
+        unit: "N*m",
+        doc: "electromagnetic torque 1.5·pp·(ψ·iq + (Ld − Lq)·id·iq)",
+    },
+    QuantityDecl {
+        name: "vd",
+        unit: "V",
+        doc: "d-axis voltage applied (the command within the inverter's limit)",
+    },
+    QuantityDecl {
+        name: "vq",
+        unit: "V",
+        doc: "q-axis voltage applied",
+    },
+    QuantityDecl {
+        name: "p_dc",
+        unit: "W",
+        doc: "power drawn from the DC bus = 1.5·(vd·id + vq·iq)",
+    },
+    QuantityDecl {
+        name: "p_mech",
+        unit: "W",
+        doc: "mechanical power out at the shaft, (torque − B·ω − J·dω/dt)·ω",
+    },
+    QuantityDecl {
+        name: "losses",
+        unit: "W",
+        doc: "1.5·Rs·(id² + iq²) + B·ω²",
+    },
+];
+
+/// Permanent-magnet synchronous machine in the rotor's dq frame
+/// (amplitude-invariant Park transform), fed by an averaged inverter.
+///
+/// ```text
+/// vd = Rs·id + Ld·did/dt − ωe·Lq·iq          ωe = pp·ω
+/// vq = Rs·iq + Lq·diq/dt + ωe·(Ld·id + ψ)
+/// τe = 1.5·pp·(ψ·iq + (Ld − Lq)·id·iq)
+/// τ_shaft = J·dω/dt + B·ω − τe                (torque into the shaft terminal)
+/// i_dc = 1.5·(vd·id + vq·iq) / v_dc           (into p: the inverter is lossless)
+/// ```
+///
+/// The dq voltages come from the signal inputs `vd`, `vq` (a current
+/// controller built from the signal blocks, or constants); with `vlimit=1`
+/// a command beyond the linear modulation range `|v| ≤ v_dc/√3` is scaled
+/// back onto it. The currents are reported on the signal outputs `id`,
+/// `iq` for such a controller. Energy: `0.75·(Ld·id² + Lq·iq²) + ½·J·ω²`
+/// stored, `1.5·Rs·(id² + iq²) + B·ω²` dissipated.
+#[derive(Debug, Clone)]
+pub struct Pmsm {
+    name: String,
+    rs: f64,
+    ld: f64,
+    lq: f64,
+    psi: f64,
+    pp: f64,
+    j: f64,
+    b: f64,
+    vlimit: bool,
+    v_min: f64,
+    wic: Option<f64>,
+    /// p, n, shaft, vd*, vq*, id out, iq out, id, iq.
+    u: [Unknown; 9],
+    /// Rows p, n, id, iq, ω × columns p, n, vd*, vq*, id, iq, ω; then the
+    /// two output rows' four entries.
+    slots: Option<([[Slot; 7]; 5], [Slot; 4])>,
+    states: Option<[StateId; 3]>,
+}
+
+/// Applied dq voltages and their partial derivatives with respect to
+/// (vd*, vq*, v_dc).
+struct Applied {
+    v: [f64; 2],
+    dv: [[f64; 3]; 2],
+}
+
+impl Pmsm {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "pmsm",
+        letter: None,
+        doc: "PMSM dq model (Rs, Ld, Lq, ψ, pole pairs, J, B) fed by an averaged inverter that balances DC-side power; dq voltage commands in, dq currents out",
+        terminals: &PMSM_TERMS,
+        params: &PMSM_PARAMS,
+        quantities: &PMSM_Q,
+    };
+
+    /// A machine from its constants (inverter limit on).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(name: &str, rs: f64, ld: f64, lq: f64, psi: f64, pp: f64, j: f64, b: f64) -> Self {
+        Pmsm {
+            name: name.into(),
+            rs,
+            ld,
+            lq,
+            psi,
+            pp,
+            j,
+            b,
+            vlimit: true,
+            v_min: 1.0,
+            wic: None,
+            u: [Unknown::GROUND; 9],
+            slots: None,
+            states: None,
+        }
+    }
+
+    /// Switch the inverter's voltage limit on or off.
+    pub fn with_voltage_limit(mut self, on: bool) -> Self {
+        self.vlimit = on;
+        self
+    }
+
+    /// From resolved parameters.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let mut m = Self::new(
+            name,
+            p.get("rs"),
+            p.get("ld"),
+            p.get("lq"),
+            p.get("psi"),
+            p.get("pp"),
+            p.get("j"),
+            p.get("b"),
+        );
+        m.vlimit = p.get("vlimit") != 0.0;
+        m.v_min = p.get("v_min");
+        m.wic = p.opt("wic");
+        Ok(m)
+    }
+
+    /// The inverter's output for commands `(cd, cq)` on a bus `vdc`.
+    fn applied(&self, cd: f64, cq: f64, vdc: f64) -> Applied {
+        let m = cd.hypot(cq);
+        let vmax = vdc.max(0.0) / 3f64.sqrt();
+        if !self.vlimit || m <= vmax {
+            return Applied {
+                v: [cd, cq],
+                dv: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            };
+        }
+        // v = c·vmax/|c|.
+        let s = vmax / m;
+        let m3 = m * m * m;
+        let dvdc = if vdc > 0.0 { 1.0 / (3f64.sqrt() * m) } else { 0.0 };
+        let ds = [-vmax * cd / m3, -vmax * cq / m3, dvdc];
+        Applied {
+            v: [cd * s, cq * s],
+            dv: [
+                [s + cd * ds[0], cd * ds[1], cd * ds[2]],
+                [cq * ds[0], s + cq * ds[1], cq * ds[2]],
+            ],
+        }
+    }
+
+    fn torque(&self, id: f64, iq: f64) -> f64 {
+        1.5 * self.pp * (self.psi * iq + (self.ld - self.lq) * id * iq)
+    }
+
+    /// (v_dc, vd*, vq*, id, iq, ω) from a view.
+    fn vals(&self, v: &View<'_>) -> [f64; 6] {
+        let u = self.u;
+        [
+            v.across(u[0], u[1]),
+            v.x(u[3]),
+            v.x(u[4]),
+            v.x(u[7]),
+            v.x(u[8]),
+            v.x(u[2]),
+        ]
+    }
+}
+
+impl Component for Pmsm {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        Self::INFO.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &PMSM_TERMS
+    }
+    fn internals(&self) -> &[InternalDecl] {
+        &PMSM_CURRENTS
+    }
+    fn topology(&self) -> Vec<Branch> {
+        // The DC side draws a controlled current; the shaft has its inertia;
+        // the current outputs are driven; the commands are only read.
+        vec![
+            Branch::new(0, 1, BranchKind::ThroughSource),
+            Branch::new(2, Branch::REFERENCE, BranchKind::Capacitive),
+            Branch::new(5, Branch::REFERENCE, BranchKind::AcrossSource),
+            Branch::new(6, Branch::REFERENCE, BranchKind::AcrossSource),
+        ]
+    }
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let t: Vec<Unknown> = (0..7).map(|k| s.terminal(k)).collect();
+        let (id, iq) = (s.internal(0), s.internal(1));
+        self.u = [t[0], t[1], t[2], t[3], t[4], t[5], t[6], id, iq];
+        let rows = [t[0], t[1], id, iq, t[2]];
+        let cols = [t[0], t[1], t[3], t[4], id, iq, t[2]];
+        let g = rows.map(|row| cols.map(|col| s.slot(row, col)));
+        let out = [
+            s.slot(t[5], t[5]),
+            s.slot(t[5], id),
+            s.slot(t[6], t[6]),
+            s.slot(t[6], iq),
+        ];
+        self.slots = Some((g, out));
+        self.states = Some([
+            s.linear_state("d-axis flux", 1e-12, &[(id, self.ld)]),
+            s.linear_state("q-axis flux", 1e-12, &[(iq, self.lq)]),
+            s.linear_state("angular momentum", 1e-9, &[(t[2], self.j)]),
+        ]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (g, out) = self.slots.expect("set up");
+        let [sd, sq, sm] = self.states.expect("set up");
+        let u = self.u;
+        let x0 = [
+            l.x(u[0]),
+            l.x(u[1]),
+            l.x(u[3]),
+            l.x(u[4]),
+            l.x(u[7]),
+            l.x(u[8]),
+            l.x(u[2]),
+        ];
+        let [_, _, cd, cq, id, iq, w0] = x0;
+        let w = if l.mode() == rcfsim_core::component::Mode::InitUic {
+            self.wic.unwrap_or(w0)
+        } else {
+            w0
+        };
+        let vdc = x0[0] - x0[1];
+        let (dfd, a0) = l.integrate(sd, self.ld * id);
+        let (dfq, _) = l.integrate(sq, self.lq * iq);
+        let (dmom, _) = l.integrate(sm, self.j * w);
+        let a = self.applied(cd, cq, vdc);
+        let [vd, vq] = a.v;
+        let we = self.pp * w0;
+        // Columns: p, n, vd*, vq*, id, iq, ω. F and ∂F/∂x per row.
+        let mut jac = [[0.0f64; 7]; 5];
+        let mut f = [0.0f64; 5];
+        // The applied voltages' partials over the columns.
+        let dv = |k: usize| -> [f64; 7] { [a.dv[k][2], -a.dv[k][2], a.dv[k][0], a.dv[k][1], 0.0, 0.0, 0.0] };
+        let (dvd, dvq) = (dv(0), dv(1));
+        // DC current into p: i = P/v_dc, P = 1.5·(vd·id + vq·iq).
+        let p_ac = 1.5 * (vd * id + vq * iq);
+        let vc = vdc.max(self.v_min);
+        f[0] = p_ac / vc;
+        for c in 0..7 {
+            let dp = 1.5 * (dvd[c] * id + dvq[c] * iq);
+            jac[0][c] = dp / vc;
+        }
+        jac[0][4] += 1.5 * vd / vc;
+        jac[0][5] += 1.5 * vq / vc;
+        if vdc > self.v_min {
+            jac[0][0] -= p_ac / (vc * vc);
+            jac[0][1] += p_ac / (vc * vc);
+        }
+        f[1] = -f[0];
+        jac[1] = jac[0].map(|g| -g);
+        // d axis: vd − Rs·id − dλd/dt + ωe·Lq·iq = 0.
+        f[2] = vd - self.rs * id - dfd + we * self.lq * iq;
+        jac[2] = dvd;
+        jac[2][4] -= self.rs + a0 * self.ld;
+        jac[2][5] += we * self.lq;
+        jac[2][6] += self.pp * self.lq * iq;
+        // q axis: vq − Rs·iq − dλq/dt − ωe·(Ld·id + ψ) = 0.
+        f[3] = vq - self.rs * iq - dfq - we * (self.ld * id + self.psi);
+        jac[3] = dvq;
+        jac[3][5] -= self.rs + a0 * self.lq;
+        jac[3][4] -= we * self.ld;
+        jac[3][6] -= self.pp * (self.ld * id + self.psi);
+        // Shaft: τ into the terminal = dJω/dt + B·ω − τe.
+        f[4] = dmom + self.b * w0 - self.torque(id, iq);
+        jac[4][6] = a0 * self.j + self.b;
+        jac[4][4] = -1.5 * self.pp * (self.ld - self.lq) * iq;
+        jac[4][5] = -1.5 * self.pp * (self.psi + (self.ld - self.lq) * id);
+        let rows = [u[0], u[1], u[7], u[8], u[2]];
+        for r in 0..5 {
+            let mut gx = 0.0;
+            for c in 0..7 {
+                l.add_g(g[r][c], jac[r][c]);
+                gx += jac[r][c] * x0[c];
+            }
+            l.add_b(rows[r], gx - f[r]);
+        }
+        // Outputs: y_d = id, y_q = iq.
+        l.add_g(out[0], 1.0);
+        l.add_g(out[1], -1.0);
+        l.add_g(out[2], 1.0);
+        l.add_g(out[3], -1.0);
+        Ok(())
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &PMSM_Q
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let [vdc, cd, cq, id, iq, w] = self.vals(v);
+        let a = self.applied(cd, cq, vdc);
+        let [_, _, sm] = self.states.expect("set up");
+        match k {
+            0 => id,
+            1 => iq,
+            2 => w,
+            3 => self.torque(id, iq),
+            4 => a.v[0],
+            5 => a.v[1],
+            6 => 1.5 * (a.v[0] * id + a.v[1] * iq),
+            7 => (self.torque(id, iq) - self.b * w - v.qdot(sm, 0)) * w,
+            _ => 1.5 * self.rs * (id * id + iq * iq) + self.b * w * w,
+        }
+    }
+    fn stored_energy(&self, v: &View<'_>) -> f64 {
+        let [_, _, _, id, iq, w] = self.vals(v);
+        0.75 * (self.ld * id * id + self.lq * iq * iq) + 0.5 * self.j * w * w
+    }
+    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+        self.quantity(8, v)
+    }
+    fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("rs", self.rs),
+            ("ld", self.ld),
+            ("lq", self.lq),
+            ("psi", self.psi),
+            ("pp", self.pp),
+            ("j", self.j),
+            ("b", self.b),
+        ]
+    }
+}

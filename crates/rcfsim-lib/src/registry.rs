@@ -179,12 +179,43 @@ static ENTRIES: &[Entry] = &[
         add: adder!(converters::IdealDcDc),
     },
     Entry {
+        info: &converters::AveragedConverter::BUCK,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BUCK, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &converters::AveragedConverter::BOOST,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BOOST, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &converters::AveragedConverter::BIDIRECTIONAL,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BIDIRECTIONAL, p)?,
+                nodes,
+            )
+        }),
+    },
+    Entry {
         info: &crate::machines::MapMachine::INFO,
         add: adder!(crate::machines::MapMachine),
     },
     Entry {
         info: &crate::machines::DcMachine::INFO,
         add: adder!(crate::machines::DcMachine),
+    },
+    Entry {
+        info: &crate::machines::Pmsm::INFO,
+        add: adder!(crate::machines::Pmsm),
     },
     Entry {
         info: &crate::signals::Constant::INFO,

@@ -1,0 +1,286 @@
+//! The PMSM with its averaged inverter and the averaged DC/DC converters,
+//! against analytic steady states, conservation of energy and switched
+//! references.
+
+use rcfsim::core::prelude::*;
+use rcfsim::lib::electrical::basic::Resistor;
+use rcfsim::lib::electrical::sources::VoltageSource;
+use rcfsim::lib::machines::Pmsm;
+use rcfsim::lib::rotational::{Damper, Inertia, SpeedSource};
+use rcfsim::lib::signals::{Constant, Step};
+
+/// A salient machine (Ld < Lq): Rs, Ld, Lq, ψ, pole pairs, J.
+const M: (f64, f64, f64, f64, f64, f64) = (0.05, 0.3e-3, 0.6e-3, 0.08, 4.0, 0.05);
+
+fn pmsm() -> Pmsm {
+    let (rs, ld, lq, psi, pp, j) = M;
+    Pmsm::new("M1", rs, ld, lq, psi, pp, j, 0.0)
+}
+
+/// Held at ω by a speed source (from its operating point with no voltage
+/// applied) and, from 1 ms on, fed the dq voltages that the steady
+/// state of the voltage equations needs for (id, iq) = (−20, 50) A, the
+/// machine settles to those currents (its electrical time constants are
+/// 6 and 12 ms; at 0.3 s they are gone to 1e-9), and the torque the speed
+/// source takes is the reluctance-plus-magnet torque
+/// `1.5·p·(ψ·iq + (Ld − Lq)·id·iq)`; the DC bus delivers
+/// `τ·ω + 1.5·Rs·(id² + iq²)` (the inverter is lossless). Every method;
+/// 1e-7 relative (the decayed transient and Newton's tolerance).
+#[test]
+fn pmsm_steady_state_torque_and_dc_power() {
+    let (rs, ld, lq, psi, pp, _) = M;
+    let (id, iq, w, vdc) = (-20.0, 50.0, 100.0, 400.0);
+    let we = pp * w;
+    let vd = rs * id - we * lq * iq;
+    let vq = rs * iq + we * (ld * id + psi);
+    let torque = 1.5 * pp * (psi * iq + (ld - lq) * id * iq);
+    for m in Method::ALL {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("Vdc", vdc).unwrap(), &["bus", "0"]).unwrap();
+        c.add(Step::new("Cd", 1e-3, 0.0, vd), &["vd"]).unwrap();
+        c.add(Step::new("Cq", 1e-3, 0.0, vq), &["vq"]).unwrap();
+        c.add(pmsm(), &["bus", "0", "shaft", "vd", "vq", "id", "iq"]).unwrap();
+        c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
+        let mut sim = c
+            .build(Options {
+                method: m,
+                ..Options::default()
+            })
+            .unwrap();
+        let names = ["v(id)", "v(iq)", "w.tau", "m1.torque", "m1.p_dc", "i(vdc)"];
+        let cols: Vec<_> = names.iter().map(|n| sim.column(n).unwrap()).collect();
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(1e-4, 0.3), &cols, &mut s).unwrap();
+        let last = |n: &str| *s.column(n).unwrap().last().unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        println!(
+            "{m}: id {:.9} iq {:.9} source torque {:.9} (analytic {torque:.9})",
+            last("v(id)"),
+            last("v(iq)"),
+            last("w.tau")
+        );
+        assert!(rel(last("v(id)"), id) < 1e-7, "{m}: id {}", last("v(id)"));
+        assert!(rel(last("v(iq)"), iq) < 1e-7, "{m}: iq {}", last("v(iq)"));
+        // The speed source holds the shaft: the machine's torque flows into it.
+        assert!(rel(last("w.tau").abs(), torque) < 1e-7, "{m}: {}", last("w.tau"));
+        assert!(rel(last("m1.torque"), torque) < 1e-7);
+        let p_dc = torque * w + 1.5 * rs * (id * id + iq * iq);
+        assert!(rel(last("m1.p_dc"), p_dc) < 1e-7, "{m}: p_dc {}", last("m1.p_dc"));
+        // SPICE sign: the source current flows into its + terminal.
+        assert!(rel(-last("i(vdc)") * vdc, p_dc) < 1e-7, "{m}: bus {}", last("i(vdc)"));
+    }
+}
+
+/// A command beyond the inverter's linear range is scaled onto
+/// `|v| = v_dc/√3` along its own direction; with the limit off it passes.
+#[test]
+fn pmsm_inverter_limits_the_voltage_vector() {
+    for limit in [true, false] {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("Vdc", 100.0).unwrap(), &["bus", "0"]).unwrap();
+        c.add(Constant::new("Cd", -30.0), &["vd"]).unwrap();
+        c.add(Constant::new("Cq", 90.0), &["vq"]).unwrap();
+        c.add(
+            pmsm().with_voltage_limit(limit),
+            &["bus", "0", "shaft", "vd", "vq", "id", "iq"],
+        )
+        .unwrap();
+        c.add(SpeedSource::new("W", 50.0), &["shaft", "0"]).unwrap();
+        let mut sim = c.build(Options::default()).unwrap();
+        sim.op().unwrap();
+        let mut s = MemorySink::default();
+        let cols = vec![sim.column("m1.vd").unwrap(), sim.column("m1.vq").unwrap()];
+        sim.tran(&TranSpec::fixed(1e-4, 1e-3), &cols, &mut s).unwrap();
+        let (vd, vq) = (s.column("m1.vd").unwrap()[0], s.column("m1.vq").unwrap()[0]);
+        let (md, mq) = if limit {
+            let k = 100.0 / 3f64.sqrt() / 30f64.hypot(90.0);
+            (-30.0 * k, 90.0 * k)
+        } else {
+            (-30.0, 90.0)
+        };
+        assert!(
+            (vd - md).abs() < 1e-12 && (vq - mq).abs() < 1e-12,
+            "limit {limit}: {vd} {vq}"
+        );
+    }
+}
+
+/// A PMSM started from rest on a 300 V bus behind 0.1 Ω, with a constant
+/// q-axis voltage, spins up an inertia against a damper: the bus, copper,
+/// friction, magnetic and kinetic energies close the whole-circuit balance
+/// to 1e-6 relative (the ledger's trapezoidal power sums against the
+/// trapezoidal integration of the states, 1e-5 s steps).
+#[test]
+fn pmsm_drive_closes_its_energy_balance() {
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 300.0).unwrap(), &["bat", "0"]).unwrap();
+    c.add(Resistor::new("Rb", 0.1).unwrap(), &["bat", "bus"]).unwrap();
+    c.add(Constant::new("Cd", 0.0), &["vd"]).unwrap();
+    c.add(Constant::new("Cq", 60.0), &["vq"]).unwrap();
+    c.add(pmsm(), &["bus", "0", "shaft", "vd", "vq", "id", "iq"]).unwrap();
+    c.add(Inertia::new("Jl", 0.2, None).unwrap(), &["shaft"]).unwrap();
+    c.add(Damper::new("Dl", 0.05).unwrap(), &["shaft", "0"]).unwrap();
+    let mut sim = c
+        .build(Options {
+            energy: true,
+            method: Method::Trapezoidal,
+            ..Options::default()
+        })
+        .unwrap();
+    let cols = vec![sim.column("m1.w").unwrap()];
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(1e-5, 0.5).uic(), &cols, &mut s).unwrap();
+    let l = sim.ledger().clone();
+    println!(
+        "{l:?}, closure {:e}, speed {}",
+        l.closure_error(),
+        s.column("m1.w").unwrap().last().unwrap()
+    );
+    assert!(l.supplied > 100.0 && l.stored > 10.0, "{l:?}");
+    assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
+}
+
+fn run_deck(path: &str) -> MemorySink {
+    use rcfsim::run::{prepare, Overrides};
+    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let mut p = prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{path}: {}", f.message()));
+    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
+    let mut s = MemorySink::default();
+    p.sim
+        .tran(&spec, &p.columns, &mut s)
+        .unwrap_or_else(|e| panic!("{path}: {e}"));
+    s
+}
+
+/// Mean of `v(out)` over the last millisecond.
+fn mean_last_ms(s: &MemorySink) -> f64 {
+    let v = s.column("v(out)").unwrap();
+    let t_end = *s.time.last().unwrap();
+    let (sum, n) = s
+        .time
+        .iter()
+        .zip(&v)
+        .filter(|(t, _)| **t >= t_end - 1e-3 - 1e-12)
+        .fold((0.0, 0usize), |(a, n), (_, v)| (a + v, n + 1));
+    sum / n as f64
+}
+
+/// The averaged buck and boost (netlists/power/*_averaged.cir) against the
+/// same converters built from a PWM-driven switch and a diode
+/// (netlists/power/*_switched.cir, 100 kHz, 50 ns steps): the mean output
+/// over the last millisecond, after the LC transient has decayed, agrees
+/// within 1 % (the bound; the difference left is the ripple's
+/// second-order effect on the conduction losses, 1e-4 to 1e-3 here).
+#[test]
+fn averaged_converters_match_their_switched_circuits() {
+    for (sw, avg) in [
+        ("netlists/power/buck_switched.cir", "netlists/power/buck_averaged.cir"),
+        ("netlists/power/boost_switched.cir", "netlists/power/boost_averaged.cir"),
+    ] {
+        let (ms, ma) = (mean_last_ms(&run_deck(sw)), mean_last_ms(&run_deck(avg)));
+        let rel = (ms - ma).abs() / ms;
+        println!("{sw}: switched mean {ms:.6} V, averaged {ma:.6} V, {rel:.2e}");
+        assert!(rel < 0.01, "{sw}: {ms} vs {ma}");
+    }
+}
+
+/// Operating points of the averaged models against their closed forms
+/// with the inductor's resistance: buck `v = d·V·R/(R + rl)`, boost
+/// `v = (1 − d)·V/((1 − d)² + rl/R)`, half bridge `v_lo = d·v_hi` less the
+/// drop; the power through the switches is conserved (p_in = p_out + rl·i²).
+/// To 1e-12 relative (one Newton solve of a smooth system).
+#[test]
+fn averaged_converters_steady_state() {
+    use rcfsim::lib::electrical::converters::AveragedConverter;
+    let (vin, d, r, rl) = (24.0, 0.4, 6.0, 0.05);
+    for kind in ["buck", "boost"] {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("V1", vin).unwrap(), &["in", "0"]).unwrap();
+        c.add(Constant::new("D", d), &["d"]).unwrap();
+        let conv = if kind == "buck" {
+            AveragedConverter::buck("X", 1e-4, rl)
+        } else {
+            AveragedConverter::boost("X", 1e-4, rl)
+        };
+        c.add(conv, &["in", "0", "out", "0", "d"]).unwrap();
+        c.add(Resistor::new("R", r).unwrap(), &["out", "0"]).unwrap();
+        let mut sim = c.build(Options::default()).unwrap();
+        sim.op().unwrap();
+        let v = sim.node_value("out").unwrap();
+        let exact = if kind == "buck" {
+            d * vin * r / (r + rl)
+        } else {
+            (1.0 - d) * vin / ((1.0 - d).powi(2) + rl / r)
+        };
+        assert!((v - exact).abs() < 1e-12 * exact, "{kind}: {v} vs {exact}");
+        let cols: Vec<_> = ["x.p_in", "x.p_out", "x.loss"]
+            .iter()
+            .map(|n| sim.column(n).unwrap())
+            .collect();
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(1e-6, 1e-6), &cols, &mut s).unwrap();
+        let (p_in, p_out, loss) = (s.data[0], s.data[1], s.data[2]);
+        assert!(
+            (p_in - p_out - loss).abs() < 1e-9 * p_in,
+            "{kind}: {p_in} {p_out} {loss}"
+        );
+        assert!((p_out - v * v / r).abs() < 1e-9 * p_out, "{kind}: {p_out}");
+    }
+}
+
+/// The buck's diode blocks a reverse current and the half bridge passes
+/// it. The duty falls from 0.5 to 0.1 with a charged output capacitor and
+/// a light load: the half bridge's inductor current reverses (energy flows
+/// back to the input), the buck's stops at zero and stays there (blocking)
+/// while the capacitor discharges into the load. Both circuits close their
+/// energy balance to 1e-6 relative (the ledger's trapezoidal sums across
+/// the duty step and the blocking event err by O(h·Δp): 2e-7 s steps).
+#[test]
+fn buck_diode_blocks_while_the_half_bridge_reverses() {
+    use rcfsim::lib::electrical::basic::Capacitor;
+    use rcfsim::lib::electrical::converters::AveragedConverter;
+    for bidir in [false, true] {
+        let mut c = Circuit::new();
+        c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["in", "0"]).unwrap();
+        c.add(Step::new("D", 1e-3, 0.5, 0.1), &["d"]).unwrap();
+        let conv = if bidir {
+            // terminals lo_p lo_n hi_p hi_n d
+            c.add(
+                AveragedConverter::bidirectional("X", 1e-4, 0.01),
+                &["out", "0", "in", "0", "d"],
+            )
+        } else {
+            c.add(AveragedConverter::buck("X", 1e-4, 0.01), &["in", "0", "out", "0", "d"])
+        };
+        conv.unwrap();
+        c.add(Capacitor::new("C", 470e-6, None).unwrap(), &["out", "0"])
+            .unwrap();
+        c.add(Resistor::new("R", 50.0).unwrap(), &["out", "0"]).unwrap();
+        let mut sim = c
+            .build(Options {
+                energy: true,
+                ..Options::default()
+            })
+            .unwrap();
+        let cols = vec![sim.column("x.i_l").unwrap(), sim.column("x.blocking").unwrap()];
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(2e-7, 3e-3), &cols, &mut s).unwrap();
+        let (il, blk) = (s.column("x.i_l").unwrap(), s.column("x.blocking").unwrap());
+        let low = il.iter().cloned().fold(f64::INFINITY, f64::min);
+        let l = sim.ledger().clone();
+        println!(
+            "bidirectional {bidir}: lowest inductor current {low:.4} A, closure {:.2e}",
+            l.closure_error()
+        );
+        if bidir {
+            // The bidirectional current is counted low → high: reversing the
+            // buck's direction is positive here.
+            let high = il.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            assert!(high > 1.0, "the half bridge returns energy: {high}");
+        } else {
+            assert!(low > -1e-9, "the diode blocks: {low}");
+            assert!(blk.contains(&1.0), "it blocked");
+        }
+        assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
+    }
+}
