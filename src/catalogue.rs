@@ -16,7 +16,17 @@ fn default_text(d: Default) -> String {
 }
 
 fn usage(info: &ComponentInfo) -> String {
-    let nodes: Vec<&str> = info.terminals.iter().map(|t| t.name).collect();
+    let nodes: Vec<String> = info
+        .terminals
+        .iter()
+        .map(|t| {
+            if t.optional {
+                format!("[{}]", t.name)
+            } else {
+                t.name.to_string()
+            }
+        })
+        .collect();
     match info.letter {
         Some('K') => "Kname L1 L2 k".into(),
         Some('F') | Some('H') => format!("{}name p n VCTL gain", info.letter.unwrap_or('?')),
@@ -64,11 +74,12 @@ pub fn show(name: &str) -> Option<String> {
     for t in i.terminals {
         let _ = writeln!(
             s,
-            "  {:<8} {:<13} across {}, through {}",
+            "  {:<8} {:<13} across {}, through {}{}",
             t.name,
             t.domain.name(),
             t.domain.across_unit(),
-            t.domain.through_unit()
+            t.domain.through_unit(),
+            if t.optional { " (optional)" } else { "" }
         );
     }
     if !i.params.is_empty() {
@@ -110,7 +121,8 @@ pub fn markdown() -> String {
         let _ = writeln!(s, "## `{}`\n\n{}\n\n```text\n{}\n```\n", i.type_name, i.doc, usage(i));
         let _ = writeln!(s, "| terminal | domain |\n| --- | --- |");
         for t in i.terminals {
-            let _ = writeln!(s, "| `{}` | {} |", t.name, t.domain.name());
+            let opt = if t.optional { " (optional)" } else { "" };
+            let _ = writeln!(s, "| `{}` | {}{opt} |", t.name, t.domain.name());
         }
         if !i.params.is_empty() {
             let _ = writeln!(

@@ -284,3 +284,71 @@ fn buck_diode_blocks_while_the_half_bridge_reverses() {
         assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
     }
 }
+
+/// Heat ports: the losses of a stalled DC machine (`R·i²`), of a PMSM at a
+/// steady operating point (`1.5·Rs·(id² + iq²)`) and of an averaged buck
+/// (`rl·i²`) flow into a thermal node held to 300 K through a conductance
+/// G: the node settles at `300 + loss/G` (to 1e-9 relative: one Newton
+/// solve of the coupled electro-thermal operating point).
+#[test]
+fn heat_ports_carry_the_losses_into_the_thermal_node() {
+    use rcfsim::lib::electrical::converters::AveragedConverter;
+    use rcfsim::lib::machines::DcMachine;
+    use rcfsim::lib::thermal::{TemperatureSource, ThermalConductor};
+    let g = 4.0;
+    let thermal = |c: &mut Circuit| {
+        c.add(TemperatureSource::new("Tamb", 300.0), &["amb", "0"]).unwrap();
+        c.add(ThermalConductor::new("G", g).unwrap(), &["hot", "amb"]).unwrap();
+    };
+    let mut cases: Vec<(&str, Circuit, f64)> = Vec::new();
+    // Stalled DC machine: i = V/R.
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 12.0).unwrap(), &["a", "0"]).unwrap();
+    c.add(
+        DcMachine::new("M", 0.5, 1e-3, 0.1, 1e-3, 0.0).with_heat_port(true),
+        &["a", "0", "shaft", "hot"],
+    )
+    .unwrap();
+    c.add(SpeedSource::new("W", 0.0), &["shaft", "0"]).unwrap();
+    thermal(&mut c);
+    cases.push(("dc machine", c, 0.5 * 24.0 * 24.0));
+    // PMSM at the operating point of the steady-state test.
+    let (rs, ld, lq, psi, pp, _) = M;
+    let (id, iq, w) = (-20.0, 50.0, 100.0);
+    let we = pp * w;
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("Vdc", 400.0).unwrap(), &["bus", "0"]).unwrap();
+    c.add(Constant::new("Cd", rs * id - we * lq * iq), &["vd"]).unwrap();
+    c.add(Constant::new("Cq", rs * iq + we * (ld * id + psi)), &["vq"])
+        .unwrap();
+    c.add(
+        pmsm().with_heat_port(true),
+        &["bus", "0", "shaft", "vd", "vq", "id", "iq", "hot"],
+    )
+    .unwrap();
+    c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
+    thermal(&mut c);
+    cases.push(("pmsm", c, 1.5 * rs * (id * id + iq * iq)));
+    // Averaged buck into 6 Ohm: i = d·V/(R + rl).
+    let (d, rl, r) = (0.4, 0.05, 6.0);
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["in", "0"]).unwrap();
+    c.add(Constant::new("D", d), &["d"]).unwrap();
+    c.add(
+        AveragedConverter::buck("X", 1e-4, rl).with_heat_port(true),
+        &["in", "0", "out", "0", "d", "hot"],
+    )
+    .unwrap();
+    c.add(Resistor::new("R", r).unwrap(), &["out", "0"]).unwrap();
+    thermal(&mut c);
+    let i = d * 24.0 / (r + rl);
+    cases.push(("buck", c, rl * i * i));
+    for (what, c, loss) in cases {
+        let mut sim = c.build(Options::default()).unwrap();
+        sim.op().unwrap();
+        let t = sim.node_value("hot").unwrap();
+        let exact = 300.0 + loss / g;
+        println!("{what}: {t:.9} K, analytic {exact:.9} K");
+        assert!((t - exact).abs() < 1e-9 * exact, "{what}: {t} vs {exact}");
+    }
+}

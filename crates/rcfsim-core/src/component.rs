@@ -32,13 +32,33 @@ pub struct TerminalDecl {
     pub name: &'static str,
     /// Its domain.
     pub domain: Domain,
+    /// An optional terminal may be left out of a netlist line; optional
+    /// terminals come last (a machine's or a converter's heat port).
+    pub optional: bool,
 }
 
 impl TerminalDecl {
     /// A terminal of `domain`.
     pub const fn new(name: &'static str, domain: Domain) -> Self {
-        TerminalDecl { name, domain }
+        TerminalDecl {
+            name,
+            domain,
+            optional: false,
+        }
     }
+    /// An optional terminal of `domain` (it must come after the required ones).
+    pub const fn optional(name: &'static str, domain: Domain) -> Self {
+        TerminalDecl {
+            name,
+            domain,
+            optional: true,
+        }
+    }
+}
+
+/// The number of required (not optional) terminals in `t`.
+pub fn required_terminals(t: &[TerminalDecl]) -> usize {
+    t.iter().filter(|d| !d.optional).count()
 }
 
 /// An internal unknown declaration.

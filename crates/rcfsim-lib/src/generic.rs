@@ -771,3 +771,57 @@ impl DirectedEfficiency {
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+
+/// A heat port: the component's losses flow out of its thermal terminal
+/// into the thermal node (Modelica's `HeatPort` of a conditional heat
+/// port). With `loss(x)` a function of `N` unknowns, the port's row gets
+/// the through variable `−loss` (heat leaves the component), linearised:
+/// `G[h, xₖ] = −∂loss/∂xₖ`, `b = G·x₀ + loss(x₀)`. Shared by the machines
+/// and the converters; a component without the optional terminal has no
+/// port and this does nothing.
+#[derive(Debug, Clone, Copy)]
+pub struct HeatPort<const N: usize> {
+    node: Option<Unknown>,
+    slots: Option<[Slot; N]>,
+}
+
+impl<const N: usize> Default for HeatPort<N> {
+    fn default() -> Self {
+        HeatPort {
+            node: None,
+            slots: None,
+        }
+    }
+}
+
+impl<const N: usize> HeatPort<N> {
+    /// Reserve the port's row against the unknowns the losses depend on;
+    /// `terminal` is the thermal terminal's index, used when it is present.
+    pub fn setup(&mut self, s: &mut Setup<'_>, present: bool, terminal: usize, deps: [Unknown; N]) {
+        if !present {
+            return;
+        }
+        let h = s.terminal(terminal);
+        self.node = Some(h);
+        self.slots = Some(deps.map(|u| s.slot(h, u)));
+    }
+    /// Load `loss(x₀)` and its gradient at `x0` (the values of the
+    /// dependencies).
+    pub fn load(&self, l: &mut Load<'_>, loss: f64, grad: [f64; N], x0: [f64; N]) {
+        let (Some(h), Some(slots)) = (self.node, self.slots) else {
+            return;
+        };
+        let mut gx = 0.0;
+        for k in 0..N {
+            l.add_g(slots[k], -grad[k]);
+            gx -= grad[k] * x0[k];
+        }
+        l.add_b(h, gx + loss);
+    }
+    /// Whether the port is connected (set up with its terminal).
+    pub fn present(&self) -> bool {
+        self.node.is_some()
+    }
+}

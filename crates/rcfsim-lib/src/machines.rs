@@ -24,10 +24,13 @@ use rcfsim_core::matrix::{Slot, Unknown};
 use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
 use rcfsim_core::Component;
 
-const TERMS: [TerminalDecl; 3] = [
+use crate::generic::HeatPort;
+
+const TERMS: [TerminalDecl; 4] = [
     TerminalDecl::new("p", Domain::Electrical),
     TerminalDecl::new("n", Domain::Electrical),
     TerminalDecl::new("shaft", Domain::Rotational),
+    TerminalDecl::optional("heat", Domain::Thermal),
 ];
 const CURRENT: [InternalDecl; 1] = [InternalDecl {
     name: "i",
@@ -95,6 +98,9 @@ pub struct DcMachine {
     u: (Unknown, Unknown, Unknown, Unknown),
     slots: Option<[Slot; 8]>,
     states: Option<[StateId; 2]>,
+    /// With a heat port (the optional fourth terminal): R·i² + B·ω² flow out.
+    has_heat: bool,
+    heat: HeatPort<2>,
 }
 
 impl DcMachine {
@@ -122,7 +128,15 @@ impl DcMachine {
             u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
             slots: None,
             states: None,
+            has_heat: false,
+            heat: HeatPort::default(),
         }
+    }
+
+    /// With a heat port: connect it as the fourth terminal.
+    pub fn with_heat_port(mut self, on: bool) -> Self {
+        self.has_heat = on;
+        self
     }
 
     /// From resolved parameters.
@@ -147,10 +161,13 @@ impl Component for DcMachine {
         Self::INFO.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &TERMS
+        &TERMS[..3 + usize::from(self.has_heat)]
     }
     fn internals(&self) -> &[InternalDecl] {
         &CURRENT
+    }
+    fn is_linear(&self) -> bool {
+        !self.has_heat
     }
     fn topology(&self) -> Vec<Branch> {
         // The armature is R in series with L and the back-EMF: a path at
@@ -182,6 +199,7 @@ impl Component for DcMachine {
             s.linear_storage("armature flux", 1e-12, &[(i, self.l)], &[(i, 1.0)]),
             s.linear_storage("angular momentum", 1e-9, &[(w, self.j)], &[(w, -1.0)]),
         ]);
+        self.heat.setup(s, self.has_heat, 3, [i, w]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -206,11 +224,17 @@ impl Component for DcMachine {
         l.add_g(s[6], a0 * self.j + self.b);
         l.add_g(s[7], -self.k);
         l.add_b(w, a0 * self.j * wv - dmom);
+        // Heat port: R·i² + B·ω².
+        let (i0, w0) = (l.x(i), l.x(w));
+        let loss = self.r * i0 * i0 + self.b * w0 * w0;
+        self.heat
+            .load(l, loss, [2.0 * self.r * i0, 2.0 * self.b * w0], [i0, w0]);
         Ok(())
     }
     fn needs_rhs_load(&self) -> bool {
-        // Its history currents are storage terms the core adds itself.
-        false
+        // Its history currents are storage terms the core adds itself;
+        // a heat port's linearised losses are not.
+        self.has_heat
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &QUANTITIES
@@ -551,7 +575,7 @@ impl Component for MapMachine {
 // ---------------------------------------------------------------------------
 
 /// Terminals of the PMSM with its averaged inverter.
-const PMSM_TERMS: [TerminalDecl; 7] = [
+const PMSM_TERMS: [TerminalDecl; 8] = [
     TerminalDecl::new("p", Domain::Electrical),
     TerminalDecl::new("n", Domain::Electrical),
     TerminalDecl::new("shaft", Domain::Rotational),
@@ -559,6 +583,7 @@ const PMSM_TERMS: [TerminalDecl; 7] = [
     TerminalDecl::new("vq", Domain::Signal),
     TerminalDecl::new("id", Domain::Signal),
     TerminalDecl::new("iq", Domain::Signal),
+    TerminalDecl::optional("heat", Domain::Thermal),
 ];
 const PMSM_CURRENTS: [InternalDecl; 2] = [
     InternalDecl {
@@ -678,6 +703,10 @@ pub struct Pmsm {
     /// two output rows' four entries.
     slots: Option<([[Slot; 7]; 5], [Slot; 4])>,
     states: Option<[StateId; 3]>,
+    /// With a heat port (the optional eighth terminal): the copper and
+    /// friction losses flow out.
+    has_heat: bool,
+    heat: HeatPort<3>,
 }
 
 /// Applied dq voltages and their partial derivatives with respect to
@@ -716,7 +745,15 @@ impl Pmsm {
             u: [Unknown::GROUND; 9],
             slots: None,
             states: None,
+            has_heat: false,
+            heat: HeatPort::default(),
         }
+    }
+
+    /// With a heat port: connect it as the eighth terminal.
+    pub fn with_heat_port(mut self, on: bool) -> Self {
+        self.has_heat = on;
+        self
     }
 
     /// Switch the inverter's voltage limit on or off.
@@ -793,7 +830,7 @@ impl Component for Pmsm {
         Self::INFO.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &PMSM_TERMS
+        &PMSM_TERMS[..7 + usize::from(self.has_heat)]
     }
     fn internals(&self) -> &[InternalDecl] {
         &PMSM_CURRENTS
@@ -830,6 +867,7 @@ impl Component for Pmsm {
             s.linear_state("q-axis flux", 1e-12, &[(iq, self.lq)]),
             s.linear_state("angular momentum", 1e-9, &[(t[2], self.j)]),
         ]);
+        self.heat.setup(s, self.has_heat, 7, [id, iq, t[2]]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -911,6 +949,10 @@ impl Component for Pmsm {
         l.add_g(out[1], -1.0);
         l.add_g(out[2], 1.0);
         l.add_g(out[3], -1.0);
+        // Heat port: 1.5·Rs·(id² + iq²) + B·ω².
+        let loss = 1.5 * self.rs * (id * id + iq * iq) + self.b * w0 * w0;
+        let grad = [3.0 * self.rs * id, 3.0 * self.rs * iq, 2.0 * self.b * w0];
+        self.heat.load(l, loss, grad, [id, iq, w0]);
         Ok(())
     }
     fn quantities(&self) -> &[QuantityDecl] {

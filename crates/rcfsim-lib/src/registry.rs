@@ -182,7 +182,8 @@ static ENTRIES: &[Entry] = &[
         info: &converters::AveragedConverter::BUCK,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
-                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BUCK, p)?,
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BUCK, p)?
+                    .with_heat_port(nodes.len() > 5),
                 nodes,
             )
         }),
@@ -191,7 +192,8 @@ static ENTRIES: &[Entry] = &[
         info: &converters::AveragedConverter::BOOST,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
-                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BOOST, p)?,
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BOOST, p)?
+                    .with_heat_port(nodes.len() > 5),
                 nodes,
             )
         }),
@@ -200,7 +202,8 @@ static ENTRIES: &[Entry] = &[
         info: &converters::AveragedConverter::BIDIRECTIONAL,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
-                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BIDIRECTIONAL, p)?,
+                converters::AveragedConverter::from_params(n, &converters::AveragedConverter::BIDIRECTIONAL, p)?
+                    .with_heat_port(nodes.len() > 5),
                 nodes,
             )
         }),
@@ -211,11 +214,21 @@ static ENTRIES: &[Entry] = &[
     },
     Entry {
         info: &crate::machines::DcMachine::INFO,
-        add: adder!(crate::machines::DcMachine),
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::machines::DcMachine::from_params(n, p)?.with_heat_port(nodes.len() > 3),
+                nodes,
+            )
+        }),
     },
     Entry {
         info: &crate::machines::Pmsm::INFO,
-        add: adder!(crate::machines::Pmsm),
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::machines::Pmsm::from_params(n, p)?.with_heat_port(nodes.len() > 7),
+                nodes,
+            )
+        }),
     },
     Entry {
         info: &crate::signals::Constant::INFO,

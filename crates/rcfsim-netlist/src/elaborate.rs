@@ -1175,15 +1175,28 @@ impl<'d> Elab<'d> {
                 ),
             ));
         };
-        if k != info.terminals.len() {
+        let required = rcfsim_core::component::required_terminals(info.terminals);
+        if k < required || k > info.terminals.len() {
+            let count = if required == info.terminals.len() {
+                format!("{required}")
+            } else {
+                format!("{required} to {}", info.terminals.len())
+            };
             return Err(at(
                 el.span,
                 format!(
-                    "'{}' ({}) has {} terminals ({}), but {} nodes were given",
+                    "'{}' ({}) has {count} terminals ({}), but {} nodes were given",
                     el.name,
                     info.type_name,
-                    info.terminals.len(),
-                    info.terminals.iter().map(|t| t.name).collect::<Vec<_>>().join(" "),
+                    info.terminals
+                        .iter()
+                        .map(|t| if t.optional {
+                            format!("[{}]", t.name)
+                        } else {
+                            t.name.to_string()
+                        })
+                        .collect::<Vec<_>>()
+                        .join(" "),
                     k
                 ),
             ));

@@ -215,19 +215,21 @@ enum Topology {
     Bidirectional,
 }
 
-const AVG_BUCK_TERMS: [TerminalDecl; 5] = [
+const AVG_BUCK_TERMS: [TerminalDecl; 6] = [
     TerminalDecl::new("in_p", Domain::Electrical),
     TerminalDecl::new("in_n", Domain::Electrical),
     TerminalDecl::new("out_p", Domain::Electrical),
     TerminalDecl::new("out_n", Domain::Electrical),
     TerminalDecl::new("d", Domain::Signal),
+    TerminalDecl::optional("heat", Domain::Thermal),
 ];
-const AVG_BIDIR_TERMS: [TerminalDecl; 5] = [
+const AVG_BIDIR_TERMS: [TerminalDecl; 6] = [
     TerminalDecl::new("lo_p", Domain::Electrical),
     TerminalDecl::new("lo_n", Domain::Electrical),
     TerminalDecl::new("hi_p", Domain::Electrical),
     TerminalDecl::new("hi_n", Domain::Electrical),
     TerminalDecl::new("d", Domain::Signal),
+    TerminalDecl::optional("heat", Domain::Thermal),
 ];
 const INDUCTOR_CURRENT: [InternalDecl; 1] = [InternalDecl {
     name: "i",
@@ -306,6 +308,9 @@ pub struct AveragedConverter {
     /// Rows lo_p, lo_n, hi_p, hi_n, j × columns lo_p, lo_n, hi_p, hi_n, d, j.
     slots: Option<[[Slot; 6]; 5]>,
     state: Option<StateId>,
+    /// With a heat port (the optional sixth terminal): rl·i² flows out.
+    has_heat: bool,
+    heat: crate::generic::HeatPort<1>,
 }
 
 impl AveragedConverter {
@@ -350,7 +355,14 @@ impl AveragedConverter {
             u: [Unknown::GROUND; 6],
             slots: None,
             state: None,
+            has_heat: false,
+            heat: crate::generic::HeatPort::default(),
         }
+    }
+    /// With a heat port: connect it as the sixth terminal.
+    pub fn with_heat_port(mut self, on: bool) -> Self {
+        self.has_heat = on;
+        self
     }
     /// A buck converter: terminals `in_p in_n out_p out_n d`.
     pub fn buck(name: &str, l: f64, rl: f64) -> Self {
@@ -441,7 +453,7 @@ impl Component for AveragedConverter {
         self.info.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        self.info.terminals
+        &self.info.terminals[..5 + usize::from(self.has_heat)]
     }
     fn internals(&self) -> &[InternalDecl] {
         &INDUCTOR_CURRENT
@@ -472,6 +484,7 @@ impl Component for AveragedConverter {
         let rows = [u[0], u[1], u[2], u[3], u[5]];
         self.slots = Some(rows.map(|r| u.map(|c| s.slot(r, c))));
         self.state = Some(s.linear_state("inductor flux", 1e-12, &[(j, self.l)]));
+        self.heat.setup(s, self.has_heat, 5, [j]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -516,6 +529,7 @@ impl Component for AveragedConverter {
             }
             l.add_b(rows[r], gx - f[r]);
         }
+        self.heat.load(l, self.rl * j * j, [2.0 * self.rl * j], [j]);
         Ok(())
     }
     fn has_events(&self) -> bool {
