@@ -49,10 +49,16 @@ pub fn list() -> String {
         .map(|e| e.info.type_name.len())
         .max()
         .unwrap_or(0);
-    for e in registry::entries() {
-        let i = e.info;
-        let letter = i.letter.map(|l| l.to_string()).unwrap_or_else(|| "A".into());
-        let _ = writeln!(s, "{:<w$} {:<2} {}", i.type_name, letter, i.doc);
+    for (k, (group, entries)) in registry::grouped().into_iter().enumerate() {
+        if k > 0 {
+            s.push('\n');
+        }
+        let _ = writeln!(s, "# {group}");
+        for e in entries {
+            let i = e.info;
+            let letter = i.letter.map(|l| l.to_string()).unwrap_or_else(|| "A".into());
+            let _ = writeln!(s, "{:<w$} {:<2} {}", i.type_name, letter, i.doc);
+        }
     }
     s
 }
@@ -116,9 +122,26 @@ pub fn markdown() -> String {
         "# Components\n\nGenerated from the parameter tables by `rcfsim components --markdown`; \
          a test keeps this file equal to that output.\n\n",
     );
-    for e in registry::entries() {
+    let groups = registry::grouped();
+    let _ = writeln!(s, "Sections:\n");
+    for (group, entries) in &groups {
+        let names: Vec<String> = entries.iter().map(|e| format!("`{}`", e.info.type_name)).collect();
+        let _ = writeln!(s, "- **{group}**: {}", names.join(", "));
+    }
+    s.push('\n');
+    for e in groups
+        .iter()
+        .flat_map(|(group, entries)| entries.iter().map(move |e| (*group, *e)))
+    {
+        let (group, e) = e;
         let i = e.info;
-        let _ = writeln!(s, "## `{}`\n\n{}\n\n```text\n{}\n```\n", i.type_name, i.doc, usage(i));
+        let _ = writeln!(
+            s,
+            "## `{}`\n\n*{group}.* {}\n\n```text\n{}\n```\n",
+            i.type_name,
+            i.doc,
+            usage(i)
+        );
         let _ = writeln!(s, "| terminal | domain |\n| --- | --- |");
         for t in i.terminals {
             let opt = if t.optional { " (optional)" } else { "" };

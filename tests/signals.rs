@@ -479,3 +479,43 @@ fn power_sensors_measure_through_times_across() {
         );
     }
 }
+
+/// A ramp (0.3 s to 0.8 s, from 1 rising by 2) is exact at every output
+/// time, and its corners are breakpoints (0.07 s steps divide neither).
+/// The trapezoidal integral of a piecewise-linear signal is exact except
+/// for the short backward-Euler restart step after each corner
+/// (`0.01·h`), which errs by `(0.01·h)²·|slope change|/2 ≈ 1e-6`:
+/// tolerance 1e-5 (without the corners landed on, the error is 1e-3).
+#[test]
+fn ramp_source_and_its_exact_integral() {
+    let (t0, dur, off, h) = (0.3, 0.5, 1.0, 2.0);
+    let r = |t: f64| off + h * ((t - t0) / dur).clamp(0.0, 1.0);
+    // ∫₀ᵗ r: off·t + h·(ramp area)
+    let area = |t: f64| {
+        let a = ((t - t0).clamp(0.0, dur)).powi(2) / (2.0 * dur);
+        let b = (t - t0 - dur).max(0.0);
+        off * t + h * (a + b)
+    };
+    let mut c = Circuit::new();
+    c.add(Step::ramp("R", t0, dur, off, h), &["u"]).unwrap();
+    c.add(Dynamic::integrator("I", 1.0, 0.0), &["u", "y"]).unwrap();
+    let mut sim = c
+        .build(Options {
+            method: Method::Trapezoidal,
+            ..Options::default()
+        })
+        .unwrap();
+    let cols = vec![sim.column("v(u)").unwrap(), sim.column("v(y)").unwrap()];
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(0.07, 1.4), &cols, &mut s).unwrap();
+    let (u, y) = (s.column("v(u)").unwrap(), s.column("v(y)").unwrap());
+    for (k, &t) in s.time.iter().enumerate() {
+        assert!((u[k] - r(t)).abs() < 1e-12, "ramp at {t}: {}", u[k]);
+        assert!(
+            (y[k] - area(t)).abs() < 1e-5,
+            "integral at {t}: {} vs {}",
+            y[k],
+            area(t)
+        );
+    }
+}

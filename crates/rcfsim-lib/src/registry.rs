@@ -239,6 +239,12 @@ static ENTRIES: &[Entry] = &[
         add: adder!(crate::signals::Step),
     },
     Entry {
+        info: &crate::signals::Step::RAMP,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(crate::signals::Step::ramp_from_params(n, p)?, nodes)
+        }),
+    },
+    Entry {
         info: &crate::signals::Linear::GAIN,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(crate::signals::Linear::gain_from_params(n, p)?, nodes)
@@ -346,6 +352,101 @@ static ENTRIES: &[Entry] = &[
     transducer!(TEMPERATURE_ACTUATOR),
 ];
 
+/// The library's sections, as the Modelica Standard Library lays it out
+/// per domain (basic elements, sources, sensors), in the order
+/// `rcfsim components` and `docs/components.md` list them. Every
+/// registered type is in exactly one (a unit test checks it).
+pub static GROUPS: &[(&str, &[&str])] = &[
+    (
+        "Electrical: basic elements",
+        &["resistor", "capacitor", "inductor", "coupling", "heating_resistor"],
+    ),
+    ("Electrical: sources", &["vsource", "isource"]),
+    ("Electrical: controlled sources", &["vcvs", "vccs", "cccs", "ccvs"]),
+    (
+        "Electrical: semiconductors and switches",
+        &["diode", "vswitch", "tswitch"],
+    ),
+    ("Power electronics", &["dcdc", "buck", "boost", "bidirectional"]),
+    ("Electric machines", &["dc_machine", "pmsm", "map_machine"]),
+    (
+        "Rotational: basic elements",
+        &["inertia", "damper", "spring", "gear", "brake"],
+    ),
+    ("Rotational: sources", &["torque_source", "speed_source"]),
+    ("Translational: basic elements", &["mass", "tdamper", "tspring"]),
+    ("Translational: sources", &["force_source", "velocity_source"]),
+    (
+        "Thermal: basic elements",
+        &["heat_capacitor", "thermal_conductor", "convection"],
+    ),
+    ("Thermal: sources", &["heat_flow_source", "temperature_source"]),
+    ("Signals: sources", &["constant", "step", "ramp", "timetable"]),
+    (
+        "Signals: blocks",
+        &[
+            "gain",
+            "sum",
+            "product",
+            "integrator",
+            "first_order",
+            "pi",
+            "pid",
+            "saturation",
+            "rate_limiter",
+            "relay",
+            "lookup1d",
+            "lookup2d",
+        ],
+    ),
+    (
+        "Sensors (any domain to a signal)",
+        &[
+            "voltage_sensor",
+            "current_sensor",
+            "power_sensor",
+            "speed_sensor",
+            "torque_sensor",
+            "shaft_power_sensor",
+            "velocity_sensor",
+            "force_sensor",
+            "translational_power_sensor",
+            "temperature_sensor",
+            "heat_flow_sensor",
+        ],
+    ),
+    (
+        "Actuators (a signal to any domain)",
+        &[
+            "voltage_actuator",
+            "current_actuator",
+            "speed_actuator",
+            "torque_actuator",
+            "velocity_actuator",
+            "force_actuator",
+            "temperature_actuator",
+            "heat_flow_actuator",
+        ],
+    ),
+];
+
+/// The registered types, section by section ([`GROUPS`]); a type missing
+/// from the sections comes last, under "Other".
+pub fn grouped() -> Vec<(&'static str, Vec<&'static Entry>)> {
+    let mut out: Vec<(&'static str, Vec<&'static Entry>)> = GROUPS
+        .iter()
+        .map(|(g, names)| (*g, names.iter().filter_map(|n| find(n)).collect()))
+        .collect();
+    let other: Vec<&'static Entry> = ENTRIES
+        .iter()
+        .filter(|e| !GROUPS.iter().any(|(_, ns)| ns.contains(&e.info.type_name)))
+        .collect();
+    if !other.is_empty() {
+        out.push(("Other", other));
+    }
+    out
+}
+
 /// Every registered type.
 pub fn entries() -> &'static [Entry] {
     ENTRIES
@@ -360,4 +461,22 @@ pub fn find(name: &str) -> Option<&'static Entry> {
 pub fn by_letter(letter: char) -> Option<&'static Entry> {
     let l = letter.to_ascii_uppercase();
     ENTRIES.iter().find(|e| e.info.letter == Some(l))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_type_is_in_exactly_one_section() {
+        for e in ENTRIES {
+            let n = GROUPS.iter().filter(|(_, ns)| ns.contains(&e.info.type_name)).count();
+            assert_eq!(n, 1, "'{}' is in {n} sections of GROUPS", e.info.type_name);
+        }
+        for (g, ns) in GROUPS {
+            for n in *ns {
+                assert!(find(n).is_some(), "section '{g}' names '{n}', which is not registered");
+            }
+        }
+    }
 }

@@ -138,12 +138,24 @@ static STEP_P: [ParamSpec; 3] = [
     ParamSpec::new("after", "1", Default::Value(1.0), "value from t0 on"),
 ];
 
-/// `y = before` until `t0`, `after` from then on (the step ending on `t0`
-/// still sees `before`).
+static RAMP_P: [ParamSpec; 4] = [
+    ParamSpec::new("t0", "s", Default::Value(0.0), "start of the ramp").constraint(Constraint::NonNegative),
+    ParamSpec::new("duration", "s", Default::Required, "duration of the ramp").constraint(Constraint::Positive),
+    ParamSpec::new("offset", "1", Default::Value(0.0), "value before t0"),
+    ParamSpec::new("height", "1", Default::Value(1.0), "rise over the ramp"),
+];
+
+/// `step`: `y = before` until `t0`, `after` from then on (the step ending
+/// on `t0` still sees `before`). `ramp`: from `offset` at `t0` linearly to
+/// `offset + height` at `t0 + duration`, then constant (both corners are
+/// breakpoints).
 #[derive(Debug, Clone)]
 pub struct Step {
     name: String,
+    info: &'static ComponentInfo,
     t0: f64,
+    /// 0 for a step.
+    duration: f64,
     before: f64,
     after: f64,
     row: Row,
@@ -159,24 +171,69 @@ impl Step {
         params: &STEP_P,
         quantities: &Y,
     };
+    /// `ramp`.
+    pub const RAMP: ComponentInfo = ComponentInfo {
+        type_name: "ramp",
+        letter: None,
+        doc: "signal source: from OFFSET at T0 linearly to OFFSET + HEIGHT at T0 + DURATION (breakpoints)",
+        terminals: &T_OUT,
+        params: &RAMP_P,
+        quantities: &Y,
+    };
     /// A step.
     pub fn new(name: &str, t0: f64, before: f64, after: f64) -> Self {
         Step {
             name: name.into(),
+            info: &Self::INFO,
             t0,
+            duration: 0.0,
             before,
             after,
             row: Row::default(),
         }
     }
-    /// From resolved parameters.
+    /// A ramp from `offset` at `t0` to `offset + height` at `t0 + duration`.
+    pub fn ramp(name: &str, t0: f64, duration: f64, offset: f64, height: f64) -> Self {
+        Step {
+            info: &Self::RAMP,
+            duration,
+            ..Self::new(name, t0, offset, offset + height)
+        }
+    }
+    /// `step` from resolved parameters.
     pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
         Ok(Self::new(name, p.get("t0"), p.get("before"), p.get("after")))
+    }
+    /// `ramp` from resolved parameters.
+    pub fn ramp_from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Self::ramp(
+            name,
+            p.get("t0"),
+            p.get("duration"),
+            p.get("offset"),
+            p.get("height"),
+        ))
+    }
+    fn value(&self, t: f64, mode: Mode) -> f64 {
+        if self.duration > 0.0 {
+            let f = ((t - self.t0) / self.duration).clamp(0.0, 1.0);
+            return self.before + (self.after - self.before) * f;
+        }
+        if t > self.t0 || (self.t0 == 0.0 && mode == Mode::Tran) {
+            self.after
+        } else {
+            self.before
+        }
     }
 }
 
 impl Component for Step {
-    named!();
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        self.info.type_name
+    }
     fn terminals(&self) -> &[TerminalDecl] {
         &T_OUT
     }
@@ -188,11 +245,7 @@ impl Component for Step {
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let v = if l.time() > self.t0 || (self.t0 == 0.0 && l.mode() == Mode::Tran) {
-            self.after
-        } else {
-            self.before
-        };
+        let v = self.value(l.time(), l.mode());
         l.add_g(self.row.diag.expect("set up"), 1.0);
         l.add_b(self.row.y(), v * l.source_factor());
         Ok(())
@@ -201,7 +254,7 @@ impl Component for Step {
         true
     }
     fn next_breakpoint(&self, t: f64) -> Option<f64> {
-        (self.t0 > t).then_some(self.t0)
+        [self.t0, self.t0 + self.duration].into_iter().find(|&b| b > t)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Y
