@@ -287,6 +287,16 @@ impl Table1 {
     pub fn y(&self) -> &[f64] {
         &self.y
     }
+    /// The table with its axis scaled by `sx` and its values by `sy`
+    /// (ADVISOR's speed and torque scale factors). Positive factors keep
+    /// the axis increasing.
+    pub fn scaled(&self, sx: f64, sy: f64) -> Self {
+        Table1 {
+            x: self.x.iter().map(|v| v * sx).collect(),
+            y: self.y.iter().map(|v| v * sy).collect(),
+            extrapolation: self.extrapolation,
+        }
+    }
     /// `(y(x), dy/dx)`.
     pub fn eval(&self, x: f64) -> (f64, f64) {
         let (k, f) = locate(&self.x, x);
@@ -328,6 +338,16 @@ impl Table2 {
             z,
             extrapolation: Extrapolation::Clamp,
         })
+    }
+    /// The map with its axes scaled by `sx`, `sy` and its values by `sz`
+    /// (positive factors).
+    pub fn scaled(&self, sx: f64, sy: f64, sz: f64) -> Self {
+        Table2 {
+            x: self.x.iter().map(|v| v * sx).collect(),
+            y: self.y.iter().map(|v| v * sy).collect(),
+            z: self.z.iter().map(|v| v * sz).collect(),
+            extrapolation: self.extrapolation,
+        }
     }
     /// `(z, ∂z/∂x, ∂z/∂y)`.
     pub fn eval(&self, x: f64, y: f64) -> (f64, f64, f64) {

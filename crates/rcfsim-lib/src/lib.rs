@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod electrical;
+pub mod engine;
 pub mod generic;
 pub mod machines;
 pub mod rotational;

@@ -213,6 +213,10 @@ static ENTRIES: &[Entry] = &[
         add: adder!(crate::machines::MapMachine),
     },
     Entry {
+        info: &crate::engine::Engine::INFO,
+        add: adder!(crate::engine::Engine),
+    },
+    Entry {
         info: &crate::machines::DcMachine::INFO,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
@@ -369,6 +373,7 @@ pub static GROUPS: &[(&str, &[&str])] = &[
     ),
     ("Power electronics", &["dcdc", "buck", "boost", "bidirectional"]),
     ("Electric machines", &["dc_machine", "pmsm", "map_machine"]),
+    ("Engines", &["engine"]),
     (
         "Rotational: basic elements",
         &["inertia", "damper", "spring", "gear", "brake"],
