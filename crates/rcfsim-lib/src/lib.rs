@@ -27,6 +27,7 @@
 //! layer calls.
 #![warn(missing_docs)]
 
+pub mod driver;
 pub mod electrical;
 pub mod engine;
 pub mod generic;

@@ -217,6 +217,15 @@ static ENTRIES: &[Entry] = &[
         add: adder!(crate::engine::Engine),
     },
     Entry {
+        info: &crate::driver::Driver::INFO,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::driver::Driver::from_params(n, p)?.with_grade(nodes.len() > 4),
+                nodes,
+            )
+        }),
+    },
+    Entry {
         info: &crate::machines::DcMachine::INFO,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
@@ -374,6 +383,7 @@ pub static GROUPS: &[(&str, &[&str])] = &[
     ("Power electronics", &["dcdc", "buck", "boost", "bidirectional"]),
     ("Electric machines", &["dc_machine", "pmsm", "map_machine"]),
     ("Engines", &["engine"]),
+    ("Vehicle control", &["driver"]),
     (
         "Rotational: basic elements",
         &["inertia", "damper", "spring", "gear", "brake"],

@@ -1,0 +1,437 @@
+//! The automatic driver (seed thesis section 7.6, figure 7-7): it follows
+//! a drive cycle by computing the wheel torque the vehicle needs.
+//!
+//! [`Driver`]: signal block with inputs `vref` (the cycle's speed, m/s),
+//! `v` (the vehicle's, m/s) and optionally `grade` (rad), and outputs
+//! `traction` and `brake` (wheel torques, N·m, both ≥ 0).
+//!
+//! ```text
+//! a_ref = (vref − w)/tf,  tf·dw/dt = vref − w        (filtered dvref/dt)
+//! F_ff  = m·a_ref + ½·ρ·Cd·A·vref² + m·g·Cr·cos α·min(1, vref/v_stop) + m·g·sin α
+//! T     = r·F_ff + kp·(vref − v) + x,   dx/dt = ki·(vref − v)
+//! traction = clamp(T, 0, t_max),  brake = clamp(−T, 0, b_max)
+//! ```
+//!
+//! The feed-forward is the road load of the reference motion, so the PI
+//! only corrects the model error. The integrator is reset while the
+//! vehicle stands (`vref ≤ v_stop`): `x = 0`, and the outputs are no
+//! traction and the holding brake `b_stop` (anti-windup at zero speed, as
+//! in the thesis). The split between traction and braking and the limits
+//! are regions changed at located events, so each region is smooth for
+//! Newton.
+
+use rcfsim_core::component::{
+    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+};
+use rcfsim_core::domain::{Domain, Nature};
+use rcfsim_core::error::{BuildError, ComponentError};
+use rcfsim_core::integrate::StateId;
+use rcfsim_core::matrix::{Slot, Unknown};
+use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::Component;
+
+const TERMS: [TerminalDecl; 5] = [
+    TerminalDecl::new("vref", Domain::Signal),
+    TerminalDecl::new("v", Domain::Signal),
+    TerminalDecl::new("traction", Domain::Signal),
+    TerminalDecl::new("brake", Domain::Signal),
+    TerminalDecl::optional("grade", Domain::Signal),
+];
+const STATES: [InternalDecl; 2] = [
+    InternalDecl {
+        name: "x",
+        nature: Nature::across(Domain::Signal),
+    },
+    InternalDecl {
+        name: "w",
+        nature: Nature::across(Domain::Signal),
+    },
+];
+
+static PARAMS: [ParamSpec; 15] = [
+    ParamSpec::new("m", "kg", Default::Required, "vehicle mass").constraint(Constraint::Positive),
+    ParamSpec::new("r", "m", Default::Required, "wheel radius").constraint(Constraint::Positive),
+    ParamSpec::new("cd", "1", Default::Value(0.0), "drag coefficient").constraint(Constraint::NonNegative),
+    ParamSpec::new("area", "m^2", Default::Value(0.0), "frontal area").constraint(Constraint::NonNegative),
+    ParamSpec::new("rho", "kg/m^3", Default::Value(1.2), "air density").constraint(Constraint::NonNegative),
+    ParamSpec::new("cr", "1", Default::Value(0.0), "rolling-resistance coefficient")
+        .constraint(Constraint::NonNegative),
+    ParamSpec::new("g", "m/s^2", Default::Value(9.81), "gravity").constraint(Constraint::Positive),
+    ParamSpec::new(
+        "kp",
+        "N*m*s/m",
+        Default::Required,
+        "proportional gain on the speed error (wheel torque per m/s)",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "ki",
+        "N*m/m",
+        Default::Required,
+        "integral gain (wheel torque per m of distance error)",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "tf",
+        "s",
+        Default::Value(0.5),
+        "time constant of the filtered reference acceleration",
+    )
+    .constraint(Constraint::Positive),
+    ParamSpec::new("t_max", "N*m", Default::Value(f64::INFINITY), "largest traction torque")
+        .constraint(Constraint::Positive),
+    ParamSpec::new("b_max", "N*m", Default::Value(f64::INFINITY), "largest brake torque")
+        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "v_stop",
+        "m/s",
+        Default::Value(0.05),
+        "below this reference speed the vehicle stands: reset",
+    )
+    .constraint(Constraint::Positive),
+    ParamSpec::new("b_stop", "N*m", Default::Value(0.0), "brake torque held while standing")
+        .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "feedforward",
+        "0|1",
+        Default::Value(1.0),
+        "1: road-load feed-forward on (0: PI only)",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
+];
+
+const Q: [QuantityDecl; 5] = [
+    QuantityDecl {
+        name: "torque",
+        unit: "N*m",
+        doc: "the wheel torque asked for, T (traction positive)",
+    },
+    QuantityDecl {
+        name: "feedforward",
+        unit: "N*m",
+        doc: "its feed-forward part r·F_ff",
+    },
+    QuantityDecl {
+        name: "x",
+        unit: "N*m",
+        doc: "its integral part",
+    },
+    QuantityDecl {
+        name: "error",
+        unit: "m/s",
+        doc: "speed error vref − v",
+    },
+    QuantityDecl {
+        name: "stopped",
+        unit: "1",
+        doc: "1 while standing (integrator reset), else 0",
+    },
+];
+
+/// Which branch of the output split is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Region {
+    Stopped,
+    /// Traction limited to t_max.
+    TractionMax,
+    /// 0 ≤ T ≤ t_max.
+    Traction,
+    /// −b_max ≤ T < 0.
+    Brake,
+    /// Brake limited to b_max.
+    BrakeMax,
+}
+
+/// The automatic driver.
+#[derive(Debug, Clone)]
+pub struct Driver {
+    name: String,
+    m: f64,
+    r: f64,
+    /// ½·ρ·Cd·A.
+    k_aero: f64,
+    cr: f64,
+    g: f64,
+    kp: f64,
+    ki: f64,
+    tf: f64,
+    t_max: f64,
+    b_max: f64,
+    v_stop: f64,
+    b_stop: f64,
+    ff: bool,
+    has_grade: bool,
+    region: Region,
+    /// vref, v, traction, brake, grade, x, w.
+    u: [Unknown; 7],
+    /// Rows traction, brake, x, w against columns vref, v, grade, x, w,
+    /// traction, brake.
+    slots: Option<[[Slot; 7]; 4]>,
+    states: Option<[StateId; 2]>,
+}
+
+/// Partial derivatives of the requested torque over (vref, v, grade, x, w).
+struct Torque {
+    t: f64,
+    d: [f64; 5],
+    ff: f64,
+}
+
+impl Driver {
+    /// Type description.
+    pub const INFO: ComponentInfo = ComponentInfo {
+        type_name: "driver",
+        letter: None,
+        doc: "automatic driver: PI on the speed error plus the road-load feed-forward of the reference; traction and brake wheel torques; integrator reset at standstill",
+        terminals: &TERMS,
+        params: &PARAMS,
+        quantities: &Q,
+    };
+
+    /// From resolved parameters; `has_grade` when the optional grade input
+    /// is connected.
+    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Ok(Driver {
+            name: name.into(),
+            m: p.get("m"),
+            r: p.get("r"),
+            k_aero: 0.5 * p.get("rho") * p.get("cd") * p.get("area"),
+            cr: p.get("cr"),
+            g: p.get("g"),
+            kp: p.get("kp"),
+            ki: p.get("ki"),
+            tf: p.get("tf"),
+            t_max: p.get("t_max"),
+            b_max: p.get("b_max"),
+            v_stop: p.get("v_stop"),
+            b_stop: p.get("b_stop"),
+            ff: p.get("feedforward") != 0.0,
+            has_grade: false,
+            region: Region::Stopped,
+            u: [Unknown::GROUND; 7],
+            slots: None,
+            states: None,
+        })
+    }
+
+    /// With the grade input connected (the optional fifth terminal).
+    pub fn with_grade(mut self, on: bool) -> Self {
+        self.has_grade = on;
+        self
+    }
+
+    /// The requested torque at (vref, v, grade, x, w).
+    fn torque(&self, vref: f64, v: f64, grade: f64, x: f64, w: f64) -> Torque {
+        let mut d = [0.0; 5];
+        let mut ff = 0.0;
+        if self.ff {
+            // m·(vref − w)/tf
+            let k = self.r * self.m / self.tf;
+            ff += k * (vref - w);
+            d[0] += k;
+            d[4] -= k;
+            // aerodynamic drag of the reference speed
+            ff += self.r * self.k_aero * vref * vref.abs();
+            d[0] += self.r * self.k_aero * 2.0 * vref.abs();
+            // rolling resistance, faded in from standstill
+            let fade = (vref / self.v_stop).clamp(0.0, 1.0);
+            let dfade = if vref > 0.0 && vref < self.v_stop {
+                1.0 / self.v_stop
+            } else {
+                0.0
+            };
+            let roll = self.r * self.m * self.g * self.cr;
+            ff += roll * grade.cos() * fade;
+            d[0] += roll * grade.cos() * dfade;
+            d[2] -= roll * grade.sin() * fade;
+            // grade
+            let climb = self.r * self.m * self.g;
+            ff += climb * grade.sin();
+            d[2] += climb * grade.cos();
+        }
+        let t = ff + self.kp * (vref - v) + x;
+        d[0] += self.kp;
+        d[1] -= self.kp;
+        d[3] += 1.0;
+        Torque { t, d, ff }
+    }
+
+    fn inputs(&self, v: &View<'_>, prev: bool) -> [f64; 5] {
+        let [vr, vv, _, _, gr, x, w] = self.u;
+        let get = |u: Unknown| if prev { v.x_prev(u) } else { v.x(u) };
+        let grade = if self.has_grade { get(gr) } else { 0.0 };
+        [get(vr), get(vv), grade, get(x), get(w)]
+    }
+
+    fn requested(&self, v: &View<'_>, prev: bool) -> f64 {
+        let [a, b, c, d, e] = self.inputs(v, prev);
+        self.torque(a, b, c, d, e).t
+    }
+
+    /// The region for reference speed `vref` and torque `t`, sticky on
+    /// the boundaries.
+    fn region_for(&self, vref: f64, t: f64) -> Region {
+        if vref <= self.v_stop {
+            return Region::Stopped;
+        }
+        let now = self.region;
+        if t > self.t_max || (now == Region::TractionMax && t == self.t_max) {
+            Region::TractionMax
+        } else if t < -self.b_max || (now == Region::BrakeMax && t == -self.b_max) {
+            Region::BrakeMax
+        } else if t > 0.0 || (t == 0.0 && now != Region::Brake) {
+            Region::Traction
+        } else {
+            Region::Brake
+        }
+    }
+
+    fn next_region(&self, v: &View<'_>) -> Region {
+        self.region_for(v.x(self.u[0]), self.requested(v, false))
+    }
+}
+
+impl Component for Driver {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn type_name(&self) -> &'static str {
+        Self::INFO.type_name
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &TERMS[..4 + usize::from(self.has_grade)]
+    }
+    fn internals(&self) -> &[InternalDecl] {
+        &STATES
+    }
+    fn topology(&self) -> Vec<Branch> {
+        vec![
+            Branch::new(2, Branch::REFERENCE, BranchKind::AcrossSource),
+            Branch::new(3, Branch::REFERENCE, BranchKind::AcrossSource),
+        ]
+    }
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (vr, v, tr, br) = (s.terminal(0), s.terminal(1), s.terminal(2), s.terminal(3));
+        let gr = if self.has_grade { s.terminal(4) } else { Unknown::GROUND };
+        let (x, w) = (s.internal(0), s.internal(1));
+        self.u = [vr, v, tr, br, gr, x, w];
+        let cols = [vr, v, gr, x, w, tr, br];
+        self.slots = Some([tr, br, x, w].map(|row| cols.map(|c| s.slot(row, c))));
+        self.states = Some([
+            s.linear_state("driver integral", 1e-9, &[(x, 1.0)]),
+            s.linear_state("reference filter", 1e-9, &[(w, self.tf)]),
+        ]);
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let g = self.slots.expect("set up");
+        let [sx, sw] = self.states.expect("set up");
+        let [vr, vv, tr, br, gr, x, w] = self.u;
+        let grade = if self.has_grade { l.x(gr) } else { 0.0 };
+        let xin = [l.x(vr), l.x(vv), grade, l.x(x), l.x(w)];
+        let tq = self.torque(xin[0], xin[1], xin[2], xin[3], xin[4]);
+        let tran = l.mode() == Mode::Tran;
+        // Output rows: y − f(inputs) = 0, linearised: G = [−∂f; 1 on y],
+        // b = G·x₀ − F(x₀) = −∂f·x₀ + f(x₀) … written per region.
+        let lin = |f: f64, df: [f64; 5], sign: f64| {
+            // returns (row coefficients over the five inputs, rhs)
+            let coef = df.map(|d| -sign * d);
+            let gx: f64 = coef.iter().zip(&xin).map(|(c, v)| c * v).sum();
+            (coef, gx + sign * f)
+        };
+        let zero = ([0.0; 5], 0.0);
+        let (tr_row, br_row) = match self.region {
+            Region::Stopped => (zero, ([0.0; 5], self.b_stop)),
+            Region::Traction => (lin(tq.t, tq.d, 1.0), zero),
+            Region::TractionMax => (([0.0; 5], self.t_max), zero),
+            Region::Brake => (zero, lin(tq.t, tq.d, -1.0)),
+            Region::BrakeMax => (zero, ([0.0; 5], self.b_max)),
+        };
+        for (k, (coef, rhs)) in [tr_row, br_row].into_iter().enumerate() {
+            let row = if k == 0 { tr } else { br };
+            for (c, v) in coef.iter().enumerate() {
+                l.add_g(g[k][c], *v);
+            }
+            l.add_g(g[k][5 + k], 1.0);
+            l.add_b(row, rhs);
+        }
+        // Integral row: dx/dt = ki·(vref − v), x = 0 while standing and at
+        // the operating point.
+        let xv = l.x(x);
+        let (qd, a0) = l.integrate(sx, xv);
+        if tran && self.region != Region::Stopped {
+            l.add_g(g[2][3], a0);
+            l.add_g(g[2][0], -self.ki);
+            l.add_g(g[2][1], self.ki);
+            l.add_b(x, a0 * xv - qd);
+        } else {
+            l.add_g(g[2][3], 1.0);
+        }
+        // Reference filter: tf·dw/dt + w − vref = 0 (w = vref at the
+        // operating point).
+        let wv = l.x(w);
+        let (qd, a0) = l.integrate(sw, self.tf * wv);
+        if tran {
+            l.add_g(g[3][4], a0 * self.tf + 1.0);
+            l.add_b(w, a0 * self.tf * wv - qd);
+        } else {
+            l.add_g(g[3][4], 1.0);
+        }
+        l.add_g(g[3][0], -1.0);
+        Ok(())
+    }
+    fn has_events(&self) -> bool {
+        true
+    }
+    fn event_time(&self, v: &View<'_>) -> Option<f64> {
+        let next = self.next_region(v);
+        if next == self.region {
+            return None;
+        }
+        let (vr0, vr1) = (v.x_prev(self.u[0]), v.x(self.u[0]));
+        if (next == Region::Stopped) != (self.region == Region::Stopped) {
+            return Some(v.crossing_time(vr0, vr1, self.v_stop));
+        }
+        let (t0, t1) = (self.requested(v, true), self.requested(v, false));
+        // The threshold between the present region and the next.
+        let thr = match (self.region, next) {
+            (Region::TractionMax, _) | (_, Region::TractionMax) => self.t_max,
+            (Region::BrakeMax, _) | (_, Region::BrakeMax) => -self.b_max,
+            _ => 0.0,
+        };
+        Some(v.crossing_time(t0, t1, thr))
+    }
+    fn has_accept(&self) -> bool {
+        true
+    }
+    fn accept(&mut self, a: &mut Accept<'_>) {
+        let next = self.next_region(a.view());
+        if next != self.region {
+            self.region = next;
+            a.discontinuity();
+        }
+    }
+    fn settle(&mut self, v: &View<'_>) -> bool {
+        let next = self.next_region(v);
+        let changed = next != self.region;
+        self.region = next;
+        changed
+    }
+    fn quantities(&self) -> &[QuantityDecl] {
+        &Q
+    }
+    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
+        let i = self.inputs(v, false);
+        let tq = self.torque(i[0], i[1], i[2], i[3], i[4]);
+        match k {
+            0 => tq.t,
+            1 => tq.ff,
+            2 => i[3],
+            3 => i[0] - i[1],
+            _ => f64::from(u8::from(self.region == Region::Stopped)),
+        }
+    }
+}
