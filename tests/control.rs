@@ -168,3 +168,109 @@ fn the_pi_takes_over_an_unknown_resistance_and_resets_at_standstill() {
         }
     }
 }
+
+fn ems(extra: &[(&str, f64)], strategy: &str) -> rcfsim::lib::energy_management::Ems {
+    use rcfsim::lib::energy_management::Ems;
+    let mut nums = vec![
+        ("p_max", 150e3),
+        ("w_on", 167.55),
+        ("w_idle", 87.96),
+        ("p_on", 10e3),
+        ("p_off", 5e3),
+    ];
+    nums.extend_from_slice(extra);
+    let p =
+        ParamValues::resolve_with_text(Ems::INFO.params, "E", &nums, &[("strategy", strategy.to_string())]).unwrap();
+    Ems::from_params("E", &p).unwrap()
+}
+
+/// Power follower: the traction power ramps from −20 kW to 200 kW over
+/// 10 s and back, the SOC sits 5 % under its target (k_soc = 100 kW per
+/// unit: +5 kW of charging). The engine switches on exactly where
+/// `p_trac + 5 kW` crosses p_on = 10 kW (t = 1.136… s, located), asks for
+/// that power within [0, 150 kW] as torque at its speed (`p/ω`), and goes
+/// back to idle where the sum falls below p_off = 5 kW on the way down
+/// (hysteresis). Exact to 1e-9 at the output points (algebraic).
+#[test]
+fn power_follower_references() {
+    use rcfsim::lib::signals::{Constant, Step};
+    let mut c = Circuit::new();
+    c.add(Step::ramp("Up", 0.0, 10.0, -20e3, 220e3), &["up"]).unwrap();
+    c.add(Step::ramp("Down", 10.0, 10.0, 0.0, -220e3), &["down"]).unwrap();
+    c.add(rcfsim::lib::signals::Linear::sum("P", 1.0, 1.0), &["up", "down", "p"])
+        .unwrap();
+    c.add(Constant::new("Soc", 0.60), &["soc"]).unwrap();
+    c.add(Constant::new("W", 160.0), &["w"]).unwrap();
+    c.add(ems(&[("k_soc", 100e3)], "follower"), &["p", "soc", "w", "wref", "tref"])
+        .unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols: Vec<_> = ["v(p)", "v(wref)", "v(tref)", "e.on"]
+        .iter()
+        .map(|n| sim.column(n).unwrap())
+        .collect();
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(0.01, 20.0), &cols, &mut s).unwrap();
+    let (p, wr, tr) = (
+        s.column("v(p)").unwrap(),
+        s.column("v(wref)").unwrap(),
+        s.column("v(tref)").unwrap(),
+    );
+    let charge = 100e3 * 0.05;
+    let t_on = (10e3 - charge + 20e3) / 22e3;
+    let t_off = 10.0 + (200e3 + charge - 5e3) / 22e3;
+    for (k, &t) in s.time.iter().enumerate() {
+        let on = t > t_on + 1e-6 && t <= t_off - 1e-6;
+        let off = t < t_on - 1e-6 || t > t_off + 1e-6;
+        let want = (p[k] + charge).clamp(0.0, 150e3);
+        if on {
+            assert!((wr[k] - 167.55).abs() < 1e-12, "speed at {t}");
+            assert!(
+                (tr[k] - want / 160.0).abs() < 1e-9 * want.max(1.0),
+                "torque at {t}: {}",
+                tr[k]
+            );
+        } else if off {
+            assert!(
+                (wr[k] - 87.96).abs() < 1e-12 && tr[k] == 0.0,
+                "idle at {t}: {} {}",
+                wr[k],
+                tr[k]
+            );
+        }
+    }
+    let stats = sim.stats();
+    assert!(stats.events >= 2, "two located switchings: {stats:?}");
+}
+
+/// Thermostat: with the SOC ramping down from 0.65 to 0.55 and back, the
+/// engine delivers p_set = 60 kW from SOC 0.6 down until SOC 0.7 up (on
+/// the way back), so between t = 5 s and the end of the run (SOC reaches
+/// only 0.65 again).
+#[test]
+fn thermostat_references() {
+    use rcfsim::lib::signals::{Constant, Step};
+    let mut c = Circuit::new();
+    c.add(Step::ramp("S1", 0.0, 10.0, 0.65, -0.1), &["s1"]).unwrap();
+    c.add(Step::ramp("S2", 10.0, 10.0, 0.0, 0.1), &["s2"]).unwrap();
+    c.add(rcfsim::lib::signals::Linear::sum("Soc", 1.0, 1.0), &["s1", "s2", "soc"])
+        .unwrap();
+    c.add(Constant::new("P", 0.0), &["p"]).unwrap();
+    c.add(Constant::new("W", 150.0), &["w"]).unwrap();
+    c.add(
+        ems(&[("p_set", 60e3)], "thermostat"),
+        &["p", "soc", "w", "wref", "tref"],
+    )
+    .unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    let cols: Vec<_> = ["v(tref)"].iter().map(|n| sim.column(n).unwrap()).collect();
+    let mut s = MemorySink::default();
+    sim.tran(&TranSpec::fixed(0.01, 20.0), &cols, &mut s).unwrap();
+    let tr = s.column("v(tref)").unwrap();
+    for (k, &t) in s.time.iter().enumerate() {
+        if t < 5.0 - 1e-6 {
+            assert_eq!(tr[k], 0.0, "off at {t}");
+        } else if t > 5.0 + 1e-6 {
+            assert!((tr[k] - 60e3 / 150.0).abs() < 1e-9, "on at {t}: {}", tr[k]);
+        }
+    }
+}

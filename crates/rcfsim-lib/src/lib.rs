@@ -29,6 +29,7 @@
 
 pub mod driver;
 pub mod electrical;
+pub mod energy_management;
 pub mod engine;
 pub mod generic;
 pub mod machines;

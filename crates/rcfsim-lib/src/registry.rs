@@ -217,6 +217,10 @@ static ENTRIES: &[Entry] = &[
         add: adder!(crate::engine::Engine),
     },
     Entry {
+        info: &crate::energy_management::Ems::INFO,
+        add: adder!(crate::energy_management::Ems),
+    },
+    Entry {
         info: &crate::driver::Driver::INFO,
         add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
             c.add(
@@ -383,7 +387,7 @@ pub static GROUPS: &[(&str, &[&str])] = &[
     ("Power electronics", &["dcdc", "buck", "boost", "bidirectional"]),
     ("Electric machines", &["dc_machine", "pmsm", "map_machine"]),
     ("Engines", &["engine"]),
-    ("Vehicle control", &["driver"]),
+    ("Vehicle control", &["driver", "ems"]),
     (
         "Rotational: basic elements",
         &["inertia", "damper", "spring", "gear", "brake"],
