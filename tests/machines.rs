@@ -352,3 +352,45 @@ fn heat_ports_carry_the_losses_into_the_thermal_node() {
         assert!((t - exact).abs() < 1e-9 * exact, "{what}: {t} vs {exact}");
     }
 }
+
+/// The ADVISOR GC_PM63 generator map through the map machine's table,
+/// scaled as ADVISOR scales it (speed ×0.5, torque ×2) and read with the
+/// generator's sign (its torque axis is the torque absorbed): held at half
+/// of 4500 rpm and absorbing twice 80 N·m, the bus receives the shaft power
+/// times the file's efficiency at (4500 rpm, 80 N·m), 0.8811 — the
+/// `elec_output_power_w` column scaled by 0.5·2 = 1. Exact to 1e-9 at a grid
+/// point.
+#[test]
+fn generator_map_with_advisor_scaling_and_sign() {
+    use rcfsim::core::param::ParamValues;
+    use rcfsim::lib::machines::MapMachine;
+    let texts = vec![
+        (
+            "map",
+            format!("{}/netlists/data/generator_map_GC_PM63.csv", env!("CARGO_MANIFEST_DIR")),
+        ),
+        ("y", "torque_in_nm".to_string()),
+    ];
+    let nums = [
+        ("tau_max", 400.0),
+        ("p_max", 100e3),
+        ("spd_scale", 0.5),
+        ("trq_scale", 2.0),
+        ("map_sign", -1.0),
+    ];
+    let p = ParamValues::resolve_with_text(MapMachine::INFO.params, "G", &nums, &texts).unwrap();
+    let g = MapMachine::from_params("G", &p).unwrap();
+    let (w, tau) = (471.2389 * 0.5, 160.0);
+    let mut c = Circuit::new();
+    c.add(VoltageSource::dc("V1", 600.0).unwrap(), &["bus", "0"]).unwrap();
+    c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
+    c.add(Constant::new("Cmd", -tau), &["cmd"]).unwrap();
+    c.add(g, &["bus", "0", "shaft", "cmd"]).unwrap();
+    let mut sim = c.build(Options::default()).unwrap();
+    sim.op().unwrap();
+    let pe = sim.probe(&sim.column("g.p_elec").unwrap());
+    let expect = -(w * tau) * 0.8811;
+    assert!((pe - expect).abs() < 1e-9 * expect.abs(), "{pe} vs {expect}");
+    // The file's own electrical output at the unscaled point, × 0.5 × 2.
+    assert!((-pe - 33216.687).abs() < 1e-3, "{pe}");
+}

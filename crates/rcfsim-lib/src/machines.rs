@@ -273,7 +273,7 @@ impl Component for DcMachine {
 
 use rcfsim_core::table::{CsvData, Table2};
 
-static MAP_PARAMS: [ParamSpec; 8] = [
+static MAP_PARAMS: [ParamSpec; 11] = [
     ParamSpec::new(
         "tau_max",
         "N*m",
@@ -319,6 +319,17 @@ static MAP_PARAMS: [ParamSpec; 8] = [
         "bus voltage below which the current is computed at v_min",
     )
     .constraint(Constraint::Positive),
+    ParamSpec::new("spd_scale", "1", Default::Value(1.0), "map speed-axis scale factor (ADVISOR *_spd_scale)")
+        .constraint(Constraint::Positive),
+    ParamSpec::new("trq_scale", "1", Default::Value(1.0), "map torque-axis scale factor (ADVISOR *_trq_scale)")
+        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "map_sign",
+        "1",
+        Default::Value(1.0),
+        "1: the map's torque is the torque delivered (a motor map); -1: the torque absorbed (a generator map such as GC_PM63)",
+    )
+    .constraint(Constraint::Range(-1.0, 1.0)),
 ];
 const MAP_TERMS: [TerminalDecl; 4] = [
     TerminalDecl::new("p", Domain::Electrical),
@@ -371,6 +382,8 @@ pub struct MapMachine {
     p_max: f64,
     eta: f64,
     map: Option<Table2>,
+    /// +1: the map's torque axis is the delivered torque; −1: the absorbed.
+    map_sign: f64,
     v_min: f64,
     u: [Unknown; 4],
     slots: Option<[Slot; 10]>,
@@ -394,6 +407,7 @@ impl MapMachine {
             p_max,
             eta,
             map: None,
+            map_sign: 1.0,
             v_min: 1.0,
             u: [Unknown::GROUND; 4],
             slots: None,
@@ -421,7 +435,8 @@ impl MapMachine {
                     p.text("z").unwrap_or("efficiency"),
                 )
                 .map_err(err)?;
-            m.map = Some(t);
+            m.map = Some(t.scaled(p.get("spd_scale"), p.get("trq_scale"), 1.0));
+            m.map_sign = if p.get("map_sign") < 0.0 { -1.0 } else { 1.0 };
         }
         Ok(m)
     }
@@ -449,7 +464,8 @@ impl MapMachine {
     fn efficiency(&self, w: f64, tau: f64) -> (f64, f64, f64) {
         match &self.map {
             Some(t) => {
-                let (e, dx, dy) = t.eval(w, tau);
+                let (e, dx, dy) = t.eval(w, self.map_sign * tau);
+                let dy = dy * self.map_sign;
                 if e > 1e-3 {
                     (e, dx, dy)
                 } else {
