@@ -1,0 +1,3 @@
+//! Regression tests, one module per thing they guard.
+
+mod reused_factorisation_history;
