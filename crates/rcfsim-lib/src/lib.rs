@@ -18,6 +18,8 @@
 //!   across sources — all on the shared cores of [`generic`].
 //!
 //! - [`machines`]: the DC machine (electrical and rotational terminals).
+//! - [`battery`]: the thesis's battery (Thevenin, Shepherd, Unnewehr) with
+//!   its thermal port.
 //! - [`signals`]: control signals solved with the physics: sources
 //!   (constant, step), gain, sum, integrator, first-order lag, PI with
 //!   limits and anti-windup; sensors and actuators for every domain.
@@ -27,6 +29,7 @@
 //! layer calls.
 #![warn(missing_docs)]
 
+pub mod battery;
 pub mod electrical;
 pub mod generic;
 pub mod machines;

@@ -38,7 +38,7 @@ macro_rules! adder {
     };
 }
 
-static ENTRIES: [Entry; 63] = [
+static ENTRIES: [Entry; 64] = [
     Entry {
         info: &basic::Resistor::INFO,
         add: adder!(basic::Resistor),
@@ -399,6 +399,10 @@ static ENTRIES: [Entry; 63] = [
                 nodes,
             )
         }),
+    },
+    Entry {
+        info: &crate::battery::Battery::INFO,
+        add: adder!(crate::battery::Battery),
     },
 ];
 
