@@ -419,3 +419,82 @@ fn bad_parameters_are_errors() {
     assert!(e(&base, &[("ocv_file", &data("li_cell_voc.csv")), ("ocv_col", "vocv")]).contains("did you mean"));
     assert!(e(&base, &[("model", "shepherd"), ("r_file", &data("li_cell_r.csv"))]).contains("thevenin only"));
 }
+
+/// The internal-resistance deck (eq. 5-13): `Rint = Rload·(Voc − Vb)/Vb`
+/// read across the switching instant equals the table's discharge
+/// resistance of the 3-cell module (`3·r_dis(soc, 25 °C)`, on grid points).
+/// Vb is read 10 ms after the switch; the SOC falls by 4e-6 meanwhile, and
+/// at 20 % SOC the cell resistance rises by 0.08 Ω per unit SOC (4e-5
+/// relative); the load's switch adds 1 µΩ: 1e-4.
+#[test]
+fn internal_resistance_deck_recovers_the_table() {
+    let mut p =
+        prepare(&deck("internal_resistance.cir"), &Overrides::default()).unwrap_or_else(|f| panic!("{}", f.message()));
+    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
+    let mut s = MemorySink::default();
+    p.sim.tran(&spec, &p.columns, &mut s).unwrap();
+    let table = rcfsim::core::table::CsvData::read(Path::new(&data("li_cell_r.csv")))
+        .unwrap()
+        .table2("soc", "temp_c", "r_dis_ohm")
+        .unwrap();
+    let kb = s.time.iter().rposition(|&t| t <= 10.0 - 1e-9).unwrap();
+    for soc in [20, 40, 60, 80, 100] {
+        let v = s.column(&format!("v(p{soc})")).unwrap();
+        let (voc, vb) = (v[kb], v[kb + 2]);
+        let rint = 1.0 * (voc - vb) / vb;
+        let want = 3.0 * table.eval(f64::from(soc) / 100.0, 25.0).0;
+        println!("soc {soc} %: Rint {rint:.6} Ohm, table {want:.6} Ohm");
+        assert!((rint - want).abs() < 1e-4 * want, "soc {soc}: {rint} vs {want}");
+    }
+}
+
+/// Newton through zero current: a 5 A, 0.1 Hz sine through the Li-ion cell
+/// (tables, RC branch, Peukert) crosses zero 19 times after the start
+/// (5 s, 10 s, … 95 s). The direction state changes exactly once per
+/// crossing (19 discontinuities), no Newton failure, and
+/// under three iterations per step on average (the stamp is smooth within
+/// a direction). Counts, so exact; the iteration bound has a margin of
+/// one over the 1–2 iterations a smooth nonlinear step takes.
+#[test]
+fn newton_passes_cleanly_through_zero_current() {
+    let b = Battery::with(
+        "B1",
+        &[
+            ("r1", 5e-3),
+            ("c1", 4000.0),
+            ("peukert", 1.05),
+            ("i_ref", 2.0),
+            ("soc0", 0.6),
+            ("mcp", 300.0),
+            ("ha", 0.05),
+        ],
+        &[
+            ("ocv_file", &data("li_cell_voc.csv")),
+            ("r_file", &data("li_cell_r.csv")),
+            ("cap_file", &data("li_cell_capacity.csv")),
+        ],
+    )
+    .unwrap();
+    let w = Waveform::Sin {
+        vo: 0.0,
+        va: 5.0,
+        freq: 0.1,
+        td: 0.0,
+        theta: 0.0,
+        phase: 0.0,
+    };
+    let mut sim = circuit(b, w).build(Options::default()).unwrap();
+    let cols = vec![sim.column("b1.direction").unwrap()];
+    let mut s = MemorySink::default();
+    let st = sim.tran(&TranSpec::fixed(0.01, 100.0 - 1e-3), &cols, &mut s).unwrap();
+    let dir = s.column("b1.direction").unwrap();
+    let flips = dir.windows(2).filter(|w| w[0] != w[1]).count();
+    let per_step = st.newton_iterations as f64 / st.accepted as f64;
+    println!("{st:?}: {flips} flips, {per_step:.2} iterations per step");
+    // The first half wave discharges (the initial direction): 19 changes
+    // at the remaining crossings 5 s, 10 s, … 95 s.
+    assert_eq!(flips, 19, "one direction change per zero crossing");
+    assert_eq!(st.events, 19, "no chatter: one discontinuity per crossing");
+    assert_eq!(st.rejected_newton, 0);
+    assert!(per_step < 3.0, "{per_step} iterations per step");
+}
