@@ -78,7 +78,8 @@ fn step_at(t0: f64, i: f64, rise: f64) -> Waveform {
 #[test]
 fn soc_falls_linearly_at_i_over_qmax() {
     let q = 2.0 * 3600.0;
-    let cases: [(&[(&str, f64)], f64, f64); 3] = [
+    type Case<'a> = (&'a [(&'a str, f64)], f64, f64);
+    let cases: [Case; 3] = [
         (&[], 1.0, 1.0 / q),
         (
             &[("peukert", 1.3), ("i_ref", 0.4)],
