@@ -499,3 +499,72 @@ fn newton_passes_cleanly_through_zero_current() {
     assert_eq!(st.rejected_newton, 0);
     assert!(per_step < 3.0, "{per_step} iterations per step");
 }
+
+/// The Jacobian is exact: with reltol = 1e-12 Newton still converges in
+/// about three iterations per step (quadratic convergence; the last
+/// iteration confirms) for every model, through a 50 A sine with strong
+/// electro-thermal coupling (a 30 J/K cell). Dropping ∂v/∂T and half of
+/// ∂P/∂i from the Thevenin stamp raises it to 3.7, so the bound is 3.2.
+#[test]
+fn newton_converges_quadratically() {
+    let thevenin = Battery::with(
+        "B1",
+        &[
+            ("ns", 3.0),
+            ("r1", 5e-3),
+            ("c1", 4000.0),
+            ("peukert", 1.05),
+            ("i_ref", 2.0),
+            ("soc0", 0.6),
+            ("mcp", 30.0),
+            ("ha", 0.05),
+            ("eta", 0.9),
+        ],
+        &[
+            ("ocv_file", &data("li_cell_voc.csv")),
+            ("r_file", &data("li_cell_r.csv")),
+            ("cap_file", &data("li_cell_capacity.csv")),
+        ],
+    )
+    .unwrap();
+    let analytic = |model: &str| {
+        let p = [
+            ("e0", 12.0),
+            ("rd", 0.02),
+            ("ki", 0.01),
+            ("kr", 0.005),
+            ("capacity", 0.01),
+            ("soc0", 0.9),
+            ("mcp", 30.0),
+            ("ha", 0.05),
+            ("peukert", 1.2),
+            ("i_ref", 1.0),
+        ];
+        Battery::with("B1", &p, &[("model", model)]).unwrap()
+    };
+    for (model, b) in [
+        ("thevenin", thevenin),
+        ("shepherd", analytic("shepherd")),
+        ("unnewehr", analytic("unnewehr")),
+    ] {
+        let w = Waveform::Sin {
+            vo: 0.0,
+            va: 50.0,
+            freq: 0.1,
+            td: 0.0,
+            theta: 0.0,
+            phase: 0.0,
+        };
+        let mut sim = circuit(b, w)
+            .build(Options {
+                reltol: 1e-12,
+                ..Options::default()
+            })
+            .unwrap();
+        let cols = vec![sim.column("b1.soc").unwrap()];
+        let st = sim.tran(&TranSpec::fixed(0.1, 30.0), &cols, &mut NullSink).unwrap();
+        let per_step = st.newton_iterations as f64 / st.accepted as f64;
+        println!("{model}: {per_step:.3} iterations per step");
+        assert!(per_step < 3.2, "{model}: {per_step}");
+    }
+}
