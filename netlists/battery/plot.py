@@ -46,7 +46,9 @@ def fmt(v):
 
 
 def svg(path, title, panels, xlabel, width=720, panel_h=210):
-    """panels: list of (ylabel, [(label, xs, ys, style)]), style 'line' or 'dot'."""
+    """panels: list of (ylabel, [(label, xs, ys, style)][, xlabel]), style 'line' or 'dot'.
+
+    Each panel takes its own x range; a panel with its own xlabel gets it below its axis."""
     left, right, top, gap = 70, 20, 40, 45
     height = top + len(panels) * (panel_h + gap)
     out = [
@@ -55,7 +57,8 @@ def svg(path, title, panels, xlabel, width=720, panel_h=210):
         f'<rect width="{width}" height="{height}" fill="white"/>',
         f'<text x="{width / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>',
     ]
-    for k, (ylabel, series) in enumerate(panels):
+    for k, panel in enumerate(panels):
+        ylabel, series = panel[0], panel[1]
         y0 = top + k * (panel_h + gap)
         xs_all = [x for _, xs, _, _ in series for x in xs]
         ys_all = [y for _, _, ys, _ in series for y in ys if math.isfinite(y)]
@@ -83,6 +86,8 @@ def svg(path, title, panels, xlabel, width=720, panel_h=210):
         out.append(
             f'<text transform="translate(14,{y0 + panel_h / 2}) rotate(-90)" text-anchor="middle">{ylabel}</text>'
         )
+        if len(panel) == 3:
+            out.append(f'<text x="{left + w / 2}" y="{y0 + panel_h + 28}" text-anchor="middle">{panel[2]}</text>')
         for j, (label, xs, ys, style) in enumerate(series):
             c = COLOURS[j % len(COLOURS)]
             stride = max(1, len(xs) // 1500)
@@ -119,6 +124,7 @@ def cc_discharge_46ah(d, out):
 
 
 def cc_cv_charge(d, out):
+    d = {k: v[1:] for k, v in d.items()}  # the UIC start row has no current yet
     t = [x / 3600 for x in d["time"]]
     i = d["abat.current"]
     k = max(j for j, x in enumerate(i) if abs(x + 30) < 1e-6)
@@ -151,10 +157,10 @@ def ocv_test(d, out):
         "Saft 6 Ah Li-ion cell: OCV test, 1 A pulses with 30 min rests (thesis figs. 5-7, 5-8)",
         [
             ("voltage (V)", [("terminal v(p)", th, v, "line"), ("rest ends", [th[j] for j in ends], ocv, "dot")]),
-            ("current (A)", [("discharge current", th, i, "line")]),
-            ("OCV vs SOC (V)", [("measured (x = SOC×10 h)", [10 * s for s in soc], ocv, "dot")]),
+            ("current (A)", [("discharge current", th, i, "line")], "time (h)"),
+            ("OCV (V)", [("measured at the rest ends", soc, ocv, "dot")], "SOC"),
         ],
-        "time (h); last panel: SOC × 10",
+        "",
     )
 
 
@@ -200,10 +206,10 @@ def internal_resistance(d, out, rload=1.0):
         out,
         "Saft Li-ion 3-cell module: internal resistance by eq. 5-13 (thesis figs. 5-9, 5-10)",
         [
-            ("voltage (V)", [(f"soc {s}%", t, d[f"v(p{s})"], "line") for s in (20, 40, 60, 80, 100)]),
-            ("Rint (Ohm) vs SOC×10", [("eq. 5-13", [10 * s for s in socs], rints, "dot")]),
+            ("voltage (V)", [(f"soc {s}%", t, d[f"v(p{s})"], "line") for s in (20, 40, 60, 80, 100)], "time (s)"),
+            ("Rint (Ohm)", [("eq. 5-13", socs, rints, "dot")], "SOC"),
         ],
-        "time (s); last panel: SOC × 10",
+        "",
     )
 
 
