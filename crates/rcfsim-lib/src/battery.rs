@@ -441,8 +441,9 @@ impl Law {
 #[derive(Debug, Clone)]
 struct Spec {
     law: Law,
-    /// Series cells; parallel strings × capacity scale.
+    /// Series cells, parallel strings, and strings × capacity scale.
     ns: f64,
+    np: f64,
     npe: f64,
     r1: f64,
     c1: f64,
@@ -652,6 +653,7 @@ impl Battery {
             s: Spec {
                 law,
                 ns,
+                np,
                 npe,
                 r1,
                 c1,
@@ -1104,7 +1106,8 @@ impl Component for Battery {
     fn params(&self) -> Vec<(&'static str, f64)> {
         vec![
             ("ns", self.s.ns),
-            ("np", self.s.npe),
+            ("np", self.s.np),
+            ("cap_scale", self.s.npe / self.s.np),
             ("r1", self.s.r1),
             ("c1", self.s.c1),
             ("mcp", self.s.mcp),
