@@ -568,3 +568,46 @@ fn newton_converges_quadratically() {
         assert!(per_step < 3.2, "{model}: {per_step}");
     }
 }
+
+/// The limit flags: after a 5 A discharge step (at 1 s, rising in 1 ms:
+/// effectively at 1.0005 s) on a 2-cell string the voltage
+/// `2·(E − Rd·I − I·R1·(1 − e^{−t/τ}))` falls below `2·v_min` at
+/// `t* = −τ·ln(1 − (E − Rd·I − v_min)/(I·R1))`; `v_limit` is −1 after it
+/// and 0 before, `i_limit` +1 above `i_max_dis` and 0 before the step. The
+/// flags are evaluated at the output points (h = τ/1000); the points within
+/// 2 ms of the crossings (the rise, the ramp's 0.5 ms shift) are skipped.
+#[test]
+fn limit_flags_follow_the_limits() {
+    let (e0, rd, r1, c1, i, v_min): (f64, f64, f64, f64, f64, f64) = (3.6, 0.01, 0.005, 2000.0, 5.0, 3.535);
+    let tau = r1 * c1;
+    let t_star = -tau * (1.0 - (e0 - rd * i - v_min) / (i * r1)).ln();
+    let b = cell(&[
+        ("ns", 2.0),
+        ("r1", r1),
+        ("c1", c1),
+        ("v_min", v_min),
+        ("v_max", 3.7),
+        ("i_max_dis", 4.0),
+    ]);
+    let s = run(
+        circuit(b, step_at(1.0, i, 1e-3)),
+        Method::Trapezoidal,
+        tau / 1000.0,
+        1.0 + 3.0 * tau,
+        &["b1.v_limit", "b1.i_limit", "v(p)"],
+    );
+    let vl = s.column("b1.v_limit").unwrap();
+    let il = s.column("b1.i_limit").unwrap();
+    println!("t* = {t_star:.4} s");
+    let t_cross = 1.0005 + t_star;
+    for (k, &t) in s.time.iter().enumerate() {
+        if (t - t_cross).abs() > 2e-3 {
+            let want = if t > t_cross { -1.0 } else { 0.0 };
+            assert_eq!(vl[k], want, "v_limit at {t} (crossing at {t_cross})");
+        }
+        if (t - 1.0).abs() > 2e-3 {
+            assert_eq!(il[k], if t > 1.0 { 1.0 } else { 0.0 }, "i_limit at {t}");
+        }
+    }
+    assert_eq!(*vl.last().unwrap(), -1.0);
+}
