@@ -367,6 +367,10 @@ static ENTRIES: &[Entry] = &[
     transducer!(SPEED_ACTUATOR),
     transducer!(VELOCITY_ACTUATOR),
     transducer!(TEMPERATURE_ACTUATOR),
+    Entry {
+        info: &crate::battery::Battery::INFO,
+        add: adder!(crate::battery::Battery),
+    },
 ];
 
 /// The library's sections, as the Modelica Standard Library lays it out
@@ -385,6 +389,7 @@ pub static GROUPS: &[(&str, &[&str])] = &[
         &["diode", "vswitch", "tswitch"],
     ),
     ("Power electronics", &["dcdc", "buck", "boost", "bidirectional"]),
+    ("Batteries", &["battery"]),
     ("Electric machines", &["dc_machine", "pmsm", "map_machine"]),
     ("Engines", &["engine"]),
     ("Vehicle control", &["driver", "ems"]),
