@@ -344,7 +344,12 @@ macro_rules! domain_element {
                 }
             }
             fn dissipated_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
-                self.core.dissipated(v)
+                // A thermal conductor's G·ΔT² is not a power either.
+                if $energy {
+                    self.core.dissipated(v)
+                } else {
+                    0.0
+                }
             }
             fn params(&self) -> Vec<(&'static str, f64)> {
                 vec![($p, self.core.g)]
@@ -634,7 +639,13 @@ macro_rules! domain_element {
                 }
             }
             fn supplied_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
-                self.core.supplied(v)
+                // A thermal source's across × through is K·W, not a power:
+                // such domains stay out of the energy ledger.
+                if $energy {
+                    self.core.supplied(v)
+                } else {
+                    0.0
+                }
             }
         }
     };
@@ -719,7 +730,13 @@ macro_rules! domain_element {
                 }
             }
             fn supplied_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
-                self.core.supplied(v)
+                // A thermal source's across × through is K·W, not a power:
+                // such domains stay out of the energy ledger.
+                if $energy {
+                    self.core.supplied(v)
+                } else {
+                    0.0
+                }
             }
         }
     };
