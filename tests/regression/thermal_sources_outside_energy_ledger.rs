@@ -1,11 +1,11 @@
 //! Guards the energy ledger against thermal sources: a temperature or
 //! heat-flow source's across × through is K·W, not a power, so it must not
 //! enter the ledger (it once did, through the shared across-source core).
-//! Thermal conductors likewise report no dissipation (G·ΔT² is K²·W/K).
+//! Thermal conductors likewise report no dissipation (G·ΔT² is in W·K).
 //! A 10 V source heats a resistor whose heat port is held at 350 K by a
 //! temperature source through a conductor and fed 5 W by a heat-flow
-//! source: the electrical
-//! balance alone (source power = I²R) must close to 1e-9.
+//! source: the electrical balance alone (source power = I²R) must close
+//! to 1e-9.
 
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::HeatingResistor;
