@@ -611,3 +611,22 @@ fn limit_flags_follow_the_limits() {
     }
     assert_eq!(*vl.last().unwrap(), -1.0);
 }
+
+/// The optional fourth terminal carries the SOC as a signal (for an energy
+/// management): it equals the `soc` quantity at every output point, to
+/// round-off, through a discharge.
+#[test]
+fn soc_signal_output_follows_the_soc() {
+    let mut c = Circuit::new();
+    c.add(cell(&[("soc0", 0.9)]).with_soc_output(true), &["p", "0", "amb", "soc"])
+        .unwrap();
+    c.add(TemperatureSource::new("Ta", TA), &["amb", "0"]).unwrap();
+    c.add(CurrentSource::new("I1", step_at(10.0, 4.0, 1.0)).unwrap(), &["p", "0"])
+        .unwrap();
+    let s = run(c, Method::Trapezoidal, 1.0, 600.0, &["v(soc)", "b1.soc"]);
+    let (y, q) = (s.column("v(soc)").unwrap(), s.column("b1.soc").unwrap());
+    assert!(q.last().unwrap() < &0.6, "it discharged: {:?}", q.last());
+    for (a, b) in y.iter().zip(&q) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+}

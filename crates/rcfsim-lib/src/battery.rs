@@ -60,10 +60,11 @@ use std::path::Path;
 /// 0 °C in kelvin (the data files' temperatures are in °C).
 const T0C: f64 = 273.15;
 
-const TERMS: [TerminalDecl; 3] = [
+const TERMS: [TerminalDecl; 4] = [
     TerminalDecl::new("p", Domain::Electrical),
     TerminalDecl::new("n", Domain::Electrical),
     TerminalDecl::new("amb", Domain::Thermal),
+    TerminalDecl::optional("soc", Domain::Signal),
 ];
 const INTERNALS: [InternalDecl; 4] = [
     InternalDecl {
@@ -487,9 +488,19 @@ pub struct Battery {
     states: Option<(StateId, Option<StateId>, StateId)>,
     /// Pack charge scale of the SOC row (C).
     qref: f64,
+    /// The optional signal output of the SOC (for an energy management):
+    /// its node and the slots of its row `y − soc = 0`.
+    soc_out: Option<(Unknown, [Slot; 2])>,
+    has_soc_out: bool,
 }
 
 impl Battery {
+    /// With the SOC as a signal output (the optional fourth terminal).
+    pub fn with_soc_output(mut self, on: bool) -> Self {
+        self.has_soc_out = on;
+        self
+    }
+
     /// Type description.
     pub const INFO: ComponentInfo = ComponentInfo {
         type_name: "battery",
@@ -675,6 +686,8 @@ impl Battery {
             cooling: false,
             u: [Unknown::GROUND; 7],
             slots: None,
+            soc_out: None,
+            has_soc_out: false,
             states: None,
             qref: 1.0,
         })
@@ -855,7 +868,7 @@ impl Component for Battery {
         Self::INFO.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &TERMS
+        &TERMS[..3 + usize::from(self.has_soc_out)]
     }
     fn internals(&self) -> &[InternalDecl] {
         &INTERNALS
@@ -863,10 +876,15 @@ impl Component for Battery {
     fn topology(&self) -> Vec<Branch> {
         // A voltage behind a positive resistance; the thermal port sees the
         // cell's heat capacity through a conductance.
-        vec![
+        let mut b = vec![
             Branch::new(0, 1, BranchKind::Conductive),
             Branch::new(2, Branch::REFERENCE, BranchKind::Capacitive),
-        ]
+        ];
+        if self.has_soc_out {
+            // The SOC output drives its signal node.
+            b.push(Branch::new(3, Branch::REFERENCE, BranchKind::AcrossSource));
+        }
+        b
     }
     fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
         let [p, n, a] = [s.terminal(0), s.terminal(1), s.terminal(2)];
@@ -905,6 +923,10 @@ impl Component for Battery {
         ));
         self.discharging = true;
         self.cooling = false;
+        self.soc_out = self.has_soc_out.then(|| {
+            let y = s.terminal(3);
+            (y, [s.slot(y, y), s.slot(y, q)])
+        });
         Ok(())
     }
     fn is_linear(&self) -> bool {
@@ -1013,6 +1035,10 @@ impl Component for Battery {
         // Ambient port: the heat hA·(T − T_amb) enters the ambient node.
         l.add_g(sl[18], ha);
         l.add_g(sl[19], -ha);
+        if let Some((_, [yy, yq])) = self.soc_out {
+            l.add_g(yy, 1.0);
+            l.add_g(yq, -1.0);
+        }
         Ok(())
     }
     fn has_events(&self) -> bool {

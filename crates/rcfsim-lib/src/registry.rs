@@ -369,7 +369,12 @@ static ENTRIES: &[Entry] = &[
     transducer!(TEMPERATURE_ACTUATOR),
     Entry {
         info: &crate::battery::Battery::INFO,
-        add: adder!(crate::battery::Battery),
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::battery::Battery::from_params(n, p)?.with_soc_output(nodes.len() > 3),
+                nodes,
+            )
+        }),
     },
 ];
 
