@@ -22,6 +22,9 @@
 //!   (constant, step), gain, sum, integrator, first-order lag, PI with
 //!   limits and anti-windup; sensors and actuators for every domain.
 //!
+//! - [`vehicle`]: the vehicle body (longitudinal dynamics, axle loads),
+//!   the wheel with tyre slip (Pacejka) and the no-slip rolling wheel.
+//!
 //! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
 //! table, quantities) and a `from_params` constructor that the netlist
 //! layer calls.
@@ -34,6 +37,7 @@ pub mod rotational;
 pub mod signals;
 pub mod thermal;
 pub mod translational;
+pub mod vehicle;
 
 pub mod registry;
 

@@ -350,6 +350,23 @@ static ENTRIES: &[Entry] = &[
     transducer!(SPEED_ACTUATOR),
     transducer!(VELOCITY_ACTUATOR),
     transducer!(TEMPERATURE_ACTUATOR),
+    Entry {
+        info: &crate::vehicle::VehicleBody::INFO,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::vehicle::VehicleBody::from_params(n, p)?.with_inputs(nodes.len().saturating_sub(1)),
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::vehicle::Wheel::INFO,
+        add: adder!(crate::vehicle::Wheel),
+    },
+    Entry {
+        info: &crate::vehicle::RollingWheel::INFO,
+        add: adder!(crate::vehicle::RollingWheel),
+    },
 ];
 
 /// The library's sections, as the Modelica Standard Library lays it out
@@ -427,6 +444,10 @@ pub static GROUPS: &[(&str, &[&str])] = &[
             "temperature_actuator",
             "heat_flow_actuator",
         ],
+    ),
+    (
+        "Vehicle: body, wheels and tyres",
+        &["vehicle_body", "wheel", "rolling_wheel"],
     ),
 ];
 
