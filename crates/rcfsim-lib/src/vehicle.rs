@@ -92,7 +92,7 @@ static BODY_P: [ParamSpec; 16] = [
         Default::Value(0.0),
         "head-wind speed v_w, positive against the motion (when the wind input is not connected)",
     ),
-    ParamSpec::new("g", "m/s^2", Default::Value(9.81), "gravity").constraint(Constraint::Positive),
+    ParamSpec::new("g", "m/s^2", Default::Value(9.80665), "gravity (standard)").constraint(Constraint::Positive),
     ParamSpec::new(
         "la",
         "m",
