@@ -1095,3 +1095,44 @@ impl Component for RollingWheel {
         vec![("r", self.r), ("j", self.j), ("b", self.b)]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The traction limits (4-16, 4-17) are the fixed points of
+    /// `F_t = μ·W(F_t)` with the axle loads of 4-13 in quasi-steady motion
+    /// (`M·a + F_aero + F_grade = F_t − F_roll`): 1e-9 relative (round-off).
+    #[test]
+    fn traction_limits_are_mu_times_the_axle_load_they_imply() {
+        let given = [
+            ("m", 19_500.0),
+            ("cr", 0.012),
+            ("la", 4.3),
+            ("lb", 2.9),
+            ("hg", 1.2),
+            ("rd", 0.47),
+            ("mu", 0.82),
+        ];
+        let p = ParamValues::resolve(&BODY_P, "veh", &given).unwrap();
+        let b = VehicleBody::from_params("veh", &p).unwrap();
+        for alpha in [0.0, 0.04, -0.03] {
+            let (front, rear) = b.traction_limits(0.0, alpha);
+            let f = b.p.forces(5.0, alpha, 0.0);
+            let roll = b.p.m * b.p.g * b.p.cr * alpha.cos();
+            let forces = Forces { aero: 0.0, roll, ..f };
+            for (ft, axle) in [(front, 0), (rear, 1)] {
+                let fi = ft - roll - forces.grade;
+                let (wf, wr) = b.axle_loads(&forces, alpha, fi);
+                let w = if axle == 0 { wf } else { wr };
+                assert!(
+                    (b.p.mu * w - ft).abs() < 1e-9 * ft,
+                    "α {alpha}, axle {axle}: {ft} vs μ·W {}",
+                    b.p.mu * w
+                );
+                assert!((wf + wr - b.p.m * b.p.g * alpha.cos()).abs() < 1e-9 * wf);
+            }
+            assert!(rear > front, "a rear-engined layout (la > lb) grips better at the rear");
+        }
+    }
+}
