@@ -7,7 +7,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::rotational::{SpeedSource, TorqueSource};
 use rcfsim::lib::signals::{Constant, Transducer};
 use rcfsim::lib::translational::{ForceSource, VelocitySource};
-use rcfsim::lib::vehicle::{Pacejka, RollingWheel, VehicleBody, Wheel};
+use rcfsim::lib::vehicle::{Pacejka, RollingWheel, SlipWheel, VehicleBody};
 
 /// Table 8-1: the bus.
 const M: f64 = 19_500.0;
@@ -283,7 +283,7 @@ fn energy_ledger_closes_with_rolling_wheel() {
 fn energy_ledger_closes_with_slip_wheel() {
     let mut c = Circuit::new();
     c.add(TorqueSource::new("T1", 4.0 * 7000.0), &["0", "hub"]).unwrap();
-    let w = Wheel::new(
+    let w = SlipWheel::new(
         "W1",
         R_WHEEL,
         27.0,
@@ -331,7 +331,7 @@ fn pacejka_peak_force_is_d_times_the_load() {
         let a = (v + (v * v - (1.0 - s * s) * (v * v - s * s * vmin * vmin)).sqrt()) / (1.0 - s * s);
         let mut c = Circuit::new();
         c.add(SpeedSource::new("Sw", a / R_WHEEL), &["hub", "0"]).unwrap();
-        let w = Wheel::new("W1", R_WHEEL, 0.0, 0.0, fz, p, vmin).unwrap();
+        let w = SlipWheel::new("W1", R_WHEEL, 0.0, 0.0, fz, p, vmin).unwrap();
         c.add(w, &["hub", "body"]).unwrap();
         c.add(VelocitySource::new("Sv", v), &["body", "0"]).unwrap();
         let mut sim = c.build(Options::default()).unwrap();
@@ -392,16 +392,16 @@ fn slip_experiment_low_torque_grips_high_torque_spins() {
 #[test]
 fn bad_vehicle_parameters_are_errors() {
     let p = ParamValues::resolve_with_text(
-        Wheel::INFO.params,
+        SlipWheel::INFO.params,
         "w1",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4)],
         &[("road", "gravel".to_string())],
     )
     .unwrap();
-    let e = Wheel::from_params("w1", &p).unwrap_err().to_string();
+    let e = SlipWheel::from_params("w1", &p).unwrap_err().to_string();
     assert!(e.contains("road") && e.contains("gravel"), "{e}");
     assert!(ParamValues::resolve(
-        Wheel::INFO.params,
+        SlipWheel::INFO.params,
         "w1",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4), ("pac_e", 1.5)]
     )
@@ -409,16 +409,16 @@ fn bad_vehicle_parameters_are_errors() {
     assert!(ParamValues::resolve(VehicleBody::INFO.params, "veh", &[("m", 0.0)]).is_err());
     assert!(ParamValues::resolve(RollingWheel::INFO.params, "rw", &[("r", 0.47), ("j", -1.0)]).is_err());
     assert!(RollingWheel::new("rw", 0.0, 0.0, 0.0).is_err());
-    assert!(Wheel::new("w", 0.47, 1.0, 0.0, f64::NAN, Pacejka::road("ice").unwrap(), 0.5).is_err());
+    assert!(SlipWheel::new("w", 0.47, 1.0, 0.0, f64::NAN, Pacejka::road("ice").unwrap(), 0.5).is_err());
     // A custom coefficient overrides the preset.
     let p = ParamValues::resolve_with_text(
-        Wheel::INFO.params,
+        SlipWheel::INFO.params,
         "w2",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4), ("pac_d", 0.7)],
         &[("road", "WET".to_string())],
     )
     .unwrap();
-    let t = Wheel::from_params("w2", &p).unwrap().tyre();
+    let t = SlipWheel::from_params("w2", &p).unwrap().tyre();
     assert_eq!((t.b, t.c, t.d, t.e), (12.0, 2.3, 0.7, 1.0));
 }
 

@@ -360,8 +360,8 @@ static ENTRIES: &[Entry] = &[
         }),
     },
     Entry {
-        info: &crate::vehicle::Wheel::INFO,
-        add: adder!(crate::vehicle::Wheel),
+        info: &crate::vehicle::SlipWheel::INFO,
+        add: adder!(crate::vehicle::SlipWheel),
     },
     Entry {
         info: &crate::vehicle::RollingWheel::INFO,
@@ -447,7 +447,7 @@ pub static GROUPS: &[(&str, &[&str])] = &[
     ),
     (
         "Vehicle: body, wheels and tyres",
-        &["vehicle_body", "wheel", "rolling_wheel"],
+        &["vehicle_body", "slip_wheel", "rolling_wheel"],
     ),
 ];
 

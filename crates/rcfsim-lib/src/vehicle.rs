@@ -13,7 +13,7 @@
 //! F_grade = M·g·sin α                                          (4-6)
 //! ```
 //!
-//! [`Wheel`]: a rotational hub and a translational terminal to the body;
+//! [`SlipWheel`]: a rotational hub and a translational terminal to the body;
 //! `J·dω/dt = τ − b·ω − r·F_x` (4-12), `F_x = μ(s)·F_z` (4-11) by the magic
 //! formula (4-15), with the slip `s = (r·ω − v)/√(max(|r·ω|, |v|)² + v_min²)`
 //! (4-9 when driving, −(4-10) when braking, regularised by the floor
@@ -703,7 +703,7 @@ const WHEEL_Q: [QuantityDecl; 11] = [
 /// A wheel with tyre slip: wheel dynamics (4-12) and the tractive force by
 /// Pacejka's magic formula (4-15) of a regularised slip.
 #[derive(Debug, Clone)]
-pub struct Wheel {
+pub struct SlipWheel {
     name: String,
     r: f64,
     j: f64,
@@ -735,10 +735,10 @@ fn slip(r: f64, w: f64, v: f64, v_min: f64) -> (f64, f64, f64) {
     (s, r * ds_da, ds_dv)
 }
 
-impl Wheel {
+impl SlipWheel {
     /// Type description.
     pub const INFO: ComponentInfo = ComponentInfo {
-        type_name: "wheel",
+        type_name: "slip_wheel",
         letter: None,
         doc: "wheel and tyre: J·dω/dt = τ − b·ω − r·F_x (4-12), F_x = μ(s)·F_z by the magic formula (4-15), road \
               presets dry|wet|snow|ice (table 4-3), slip regularised by a speed floor v_min",
@@ -765,11 +765,11 @@ impl Wheel {
                     name,
                     p,
                     v,
-                    "expected a finite value in range (see `rcfsim components wheel`)",
+                    "expected a finite value in range (see `rcfsim components slip_wheel`)",
                 ));
             }
         }
-        Ok(Wheel {
+        Ok(SlipWheel {
             name: name.into(),
             r,
             j,
@@ -833,7 +833,7 @@ impl Wheel {
     }
 }
 
-impl Component for Wheel {
+impl Component for SlipWheel {
     fn name(&self) -> &str {
         &self.name
     }
