@@ -442,3 +442,80 @@ fn plain_mass_and_rest() {
     assert!((last(&s, "b1.speed") - 5.0).abs() < 1e-12 * 5.0);
     assert_eq!(last(&s, "b2.speed"), 0.0);
 }
+
+/// Braking to standstill with the slip wheel (Gear-2, 1 ms), from 10 m/s:
+/// a friction brake on the hub at full command. Moderate braking
+/// (20 kN·m on the axle, below the 54 kN·m friction limit) keeps the slip
+/// small and negative; hard braking (80 kN·m) locks the wheel, the slip goes
+/// to −1 and the bus slides on the locked tyre's friction μ(−1)·F_z. Both
+/// come to rest and stay there without chatter: this checks that the slip
+/// regularisation makes standstill well posed.
+#[test]
+fn braking_to_standstill_grips_or_locks() {
+    use rcfsim::lib::rotational::Brake;
+    let fz = 0.6 * M * G;
+    let tyre = Pacejka::road("dry").unwrap();
+    for (tau, locks) in [(20_000.0, false), (80_000.0, true)] {
+        let mut c = Circuit::new();
+        c.add(Constant::new("Cu", 1.0), &["u"]).unwrap();
+        c.add(Brake::new("B1", tau, 0.1), &["hub", "u"]).unwrap();
+        let w = SlipWheel::from_params(
+            "W1",
+            &ParamValues::resolve(
+                SlipWheel::INFO.params,
+                "W1",
+                &[("r", R_WHEEL), ("j", 27.0), ("fz", fz), ("wic", 10.0 / R_WHEEL)],
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        // The default road is dry tarmac.
+        assert_eq!(w.tyre(), tyre);
+        c.add(w, &["hub", "v"]).unwrap();
+        c.add(body("veh", &[("ic", 10.0)]), &["v"]).unwrap();
+        let mut sim = c
+            .build(Options {
+                method: Method::Gear2,
+                ..Options::default()
+            })
+            .unwrap();
+        let names = ["veh.speed", "w1.slip", "w1.w", "veh.a"];
+        let cols: Vec<Column> = names.iter().map(|n| sim.column(n).unwrap()).collect();
+        let mut s = MemorySink::default();
+        sim.tran(&TranSpec::fixed(1e-3, 12.0).uic(), &cols, &mut s).unwrap();
+        let (v, slip, wv, a) = (
+            s.column("veh.speed").unwrap(),
+            s.column("w1.slip").unwrap(),
+            s.column("w1.w").unwrap(),
+            s.column("veh.a").unwrap(),
+        );
+        // Mid-stop (5 m/s): the slip and the deceleration.
+        let i = v.iter().position(|&x| x < 5.0).expect("slows below 5 m/s");
+        println!(
+            "brake {tau}: at 5 m/s slip {:.4}, a {:.3} m/s², stops at {:?} s",
+            slip[i],
+            a[i],
+            v.iter().position(|&x| x < 1e-3).map(|k| s.time[k])
+        );
+        if locks {
+            // Sliding: |slip| near 1 and the deceleration of the sliding
+            // friction plus drag and rolling, to 2 % (the wheel is not
+            // quite stopped: the brake's tanh lets it creep).
+            assert!(slip[i] < -0.95, "slip {}", slip[i]);
+            let k = 0.5 * RHO * AREA * CD;
+            let expect = -(tyre.mu(1.0).0 * fz + M * G * CR + k * 25.0) / M;
+            assert!((a[i] - expect).abs() < 0.02 * expect.abs(), "a {} vs {expect}", a[i]);
+        } else {
+            assert!(slip[i] < 0.0 && slip[i] > -0.05, "slip {}", slip[i]);
+        }
+        // At rest for the last 2 s: speeds below 1 mm/s, no sign chatter.
+        for (k, &t) in s.time.iter().enumerate().filter(|(_, &t)| t >= 10.0) {
+            assert!(
+                v[k].abs() < 1e-3 && (wv[k] * R_WHEEL).abs() < 1e-3,
+                "t {t}: v {} ω {}",
+                v[k],
+                wv[k]
+            );
+        }
+    }
+}
