@@ -519,3 +519,43 @@ fn braking_to_standstill_grips_or_locks() {
         }
     }
 }
+
+/// Grade against distance (netlists/vehicle/hill.cir): the body's distance,
+/// integrated by a signal integrator from a speed sensor, looks the grade
+/// up in a distance table; at a constant 10 m/s with a 3 m/s head wind the
+/// potential energy at the top is `M·g·∫sin α(x) dx` (the table's linear
+/// interpolation integrated here by the midpoint rule on 1 cm) and returns
+/// to zero after the descent. 1e-5 relative: the trapezoidal sum of
+/// `F_grade·v` over 0.1 s steps across the 50 m transitions (O(h²)).
+/// On the flat the tractive force is `k·13² + M·g·Cr` to 1e-9.
+#[test]
+fn hill_by_distance_table_stores_and_returns_potential_energy() {
+    let s = run_deck("netlists/vehicle/hill.cir");
+    let profile = [
+        (0.0, 0.0),
+        (200.0, 0.0),
+        (250.0, 0.04),
+        (550.0, 0.04),
+        (600.0, 0.0),
+        (800.0, 0.0),
+    ];
+    let grade = |x: f64| {
+        let k = profile.windows(2).position(|w| x <= w[1].0).unwrap();
+        let ((x0, a0), (x1, a1)) = (profile[k], profile[k + 1]);
+        a0 + (a1 - a0) * (x - x0) / (x1 - x0)
+    };
+    let n = 60_000;
+    let height: f64 = (0..n).map(|i| grade((i as f64 + 0.5) * 0.01).sin() * 0.01).sum();
+    let e_pot = s.column("aveh.e_pot").unwrap();
+    let top = e_pot.iter().cloned().fold(f64::MIN, f64::max);
+    println!(
+        "top: {top:.1} J against {:.1} J; end {:e} J",
+        M * G * height,
+        e_pot.last().unwrap()
+    );
+    assert!((top - M * G * height).abs() < 1e-5 * top, "{top}");
+    assert!(e_pot.last().unwrap().abs() < 1e-6 * top);
+    let k = 0.5 * RHO * AREA * CD;
+    let flat = k * 13.0 * 13.0 + M * G * CR;
+    assert!((last(&s, "aveh.f_tract") - flat).abs() < 1e-9 * flat);
+}
