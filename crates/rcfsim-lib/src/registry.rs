@@ -376,6 +376,23 @@ static ENTRIES: &[Entry] = &[
             )
         }),
     },
+    Entry {
+        info: &crate::vehicle::VehicleBody::INFO,
+        add: Some(|c: &mut Circuit, n: &str, nodes: &[&str], p: &ParamValues| {
+            c.add(
+                crate::vehicle::VehicleBody::from_params(n, p)?.with_inputs(nodes.len().saturating_sub(1)),
+                nodes,
+            )
+        }),
+    },
+    Entry {
+        info: &crate::vehicle::SlipWheel::INFO,
+        add: adder!(crate::vehicle::SlipWheel),
+    },
+    Entry {
+        info: &crate::vehicle::RollingWheel::INFO,
+        add: adder!(crate::vehicle::RollingWheel),
+    },
 ];
 
 /// The library's sections, as the Modelica Standard Library lays it out
@@ -456,6 +473,10 @@ pub static GROUPS: &[(&str, &[&str])] = &[
             "temperature_actuator",
             "heat_flow_actuator",
         ],
+    ),
+    (
+        "Vehicle: body, wheels and tyres",
+        &["vehicle_body", "slip_wheel", "rolling_wheel"],
     ),
 ];
 
