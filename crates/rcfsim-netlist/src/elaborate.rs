@@ -1136,10 +1136,12 @@ impl<'d> Elab<'d> {
         prefix: &str,
         nodes: &NodeMap,
     ) -> Result<(), DeckError> {
-        // Nodes, then the type name (or a .model of a registered type).
+        // Nodes, then the type name (or a .model of a registered type): the
+        // last word that names one, so that a node may share a type's name
+        // (a node `wheel` before the type `gear`).
         let mut model_params: Vec<(String, f64)> = Vec::new();
         let mut found = None;
-        for (k, v) in pos.iter().enumerate() {
+        for (k, v) in pos.iter().enumerate().rev() {
             if let Some(e) = registry::find(&v.text) {
                 found = Some((k, e));
                 break;
