@@ -52,6 +52,10 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Keep the whole-system energy ledger: a per-component table on
+        /// standard error (unless --quiet) and `meta.energy` in JSON.
+        #[arg(long)]
+        energy: bool,
     },
     /// Parse, elaborate and check DECK; print a summary.
     Check {
@@ -92,6 +96,7 @@ fn main() -> ExitCode {
             step,
             stop,
             quiet,
+            energy,
         } => {
             let ov = Overrides {
                 method: method.map(|m| match m {
@@ -102,6 +107,7 @@ fn main() -> ExitCode {
                 step,
                 stop,
                 quiet,
+                energy,
             };
             match rcfsim::run::run(&deck, out.as_ref(), format, &ov) {
                 Ok(()) => ExitCode::SUCCESS,

@@ -48,6 +48,8 @@ pub struct Overrides {
     pub stop: Option<f64>,
     /// `--quiet`: no warnings.
     pub quiet: bool,
+    /// `--energy`: keep the energy ledger and report it.
+    pub energy: bool,
 }
 
 fn load(deck: &Path) -> Result<(Elaborated, SourceMap), Failure> {
@@ -82,6 +84,9 @@ pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
     }
     if let Some(m) = ov.method {
         el.options.method = m;
+    }
+    if ov.energy {
+        el.options.energy = true;
     }
     if let Some((t, span)) = el.analyses.tran.as_mut() {
         if let Some(h) = ov.step {
@@ -282,7 +287,15 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
         };
         let inner: &mut dyn Sink = if show { &mut prog } else { prog.inner };
         let st = p.sim.tran(&spec, &p.columns, inner).map_err(sim_err)?;
-        Ok(vec![
+        let mut meta = Vec::new();
+        if p.deck.options.energy {
+            let (report, json) = energy_report(&p.sim);
+            if !quiet {
+                eprint!("{report}");
+            }
+            meta.push(("energy", json));
+        }
+        meta.extend(vec![
             ("analysis", serde_json::json!("tran")),
             ("method", serde_json::json!(p.deck.options.method.name())),
             ("accepted_steps", serde_json::json!(st.accepted)),
@@ -292,7 +305,8 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
             ),
             ("newton_iterations", serde_json::json!(st.newton_iterations)),
             ("factorizations", serde_json::json!(st.factorizations)),
-        ])
+        ]);
+        Ok(meta)
     } else if p.deck.analyses.op {
         p.sim.op().map_err(sim_err)?;
         let s = sink.as_sink();
@@ -303,4 +317,62 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
     } else {
         unreachable!("Elaborated::check rejects a deck without an analysis")
     }
+}
+
+/// The energy ledger as a table (kJ) and as JSON (J): every component that
+/// supplied, dissipated or stored energy, the totals and the closure error.
+pub fn energy_report(sim: &rcfsim_core::Simulator) -> (String, serde_json::Value) {
+    use std::fmt::Write;
+    let l = sim.ledger();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "energy ledger (kJ): {:<14} {:<16} {:>12} {:>12} {:>12}",
+        "component", "type", "supplied", "dissipated", "Δstored"
+    );
+    let mut rows = Vec::new();
+    for (i, e) in l.components.iter().enumerate() {
+        let d = e.stored - e.stored_start;
+        if e.supplied == 0.0 && e.dissipated == 0.0 && d == 0.0 {
+            continue;
+        }
+        let c = sim.component(i);
+        let _ = writeln!(
+            s,
+            "                    {:<14} {:<16} {:>12.4} {:>12.4} {:>12.4}",
+            c.name(),
+            c.type_name(),
+            e.supplied / 1e3,
+            e.dissipated / 1e3,
+            d / 1e3
+        );
+        rows.push(serde_json::json!({
+            "component": c.name(),
+            "type": c.type_name(),
+            "supplied_j": e.supplied,
+            "dissipated_j": e.dissipated,
+            "stored_start_j": e.stored_start,
+            "stored_j": e.stored,
+        }));
+    }
+    let d = l.stored - l.stored_start;
+    let _ = writeln!(
+        s,
+        "                    {:<14} {:<16} {:>12.4} {:>12.4} {:>12.4}\nclosure error: {:.3e} (supplied − dissipated − Δstored, relative)",
+        "total",
+        "",
+        l.supplied / 1e3,
+        l.dissipated / 1e3,
+        d / 1e3,
+        l.closure_error()
+    );
+    let json = serde_json::json!({
+        "supplied_j": l.supplied,
+        "dissipated_j": l.dissipated,
+        "stored_start_j": l.stored_start,
+        "stored_j": l.stored,
+        "closure_error": l.closure_error(),
+        "components": rows,
+    });
+    (s, json)
 }

@@ -179,6 +179,33 @@ pub struct Ledger {
     pub stored_start: f64,
     /// Stored energy now (J).
     pub stored: f64,
+    /// The same four terms per component, in the circuit's order.
+    pub components: Vec<ComponentEnergy>,
+}
+
+/// One component's terms of the [`Ledger`] (J).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ComponentEnergy {
+    /// ∫ supplied power dt.
+    pub supplied: f64,
+    /// ∫ dissipated power dt.
+    pub dissipated: f64,
+    /// Stored energy at the start.
+    pub stored_start: f64,
+    /// Stored energy now.
+    pub stored: f64,
+    /// Supplied and dissipated power at the last accepted point (W), for
+    /// the trapezoidal sums.
+    power: (f64, f64),
+}
+
+impl ComponentEnergy {
+    /// The net energy this component took from the rest of the system:
+    /// `dissipated + Δstored − supplied` (J). For a lossless converter or a
+    /// gear it is zero; for a source, minus what it delivered.
+    pub fn net_absorbed(&self) -> f64 {
+        self.dissipated + (self.stored - self.stored_start) - self.supplied
+    }
 }
 
 impl Ledger {
@@ -402,7 +429,12 @@ impl Simulator {
         &self.comps
     }
 
-    /// Index of a component by name (case-insensitive).
+    /// The component at `index` (in the circuit's order).
+    pub fn component(&self, index: usize) -> &dyn Component {
+        self.comps.get(index)
+    }
+
+    /// The index of the component named `name` (case-insensitive).
     pub fn component_index(&self, name: &str) -> Option<usize> {
         self.comps.iter().position(|c| c.name().eq_ignore_ascii_case(name))
     }
@@ -1009,6 +1041,26 @@ impl Simulator {
         (s, p_in, p_d)
     }
 
+    /// Advance every component's ledger terms over an accepted step `h`.
+    fn energy_per_component(&mut self, h: f64) {
+        let v = View {
+            n: self.n,
+            x: &self.x,
+            x_prev: &self.x_prev,
+            store: &self.store,
+            time: self.time,
+            time_prev: self.times[0],
+            mode: Mode::Tran,
+        };
+        for (c, e) in self.comps.iter().zip(self.ledger.components.iter_mut()) {
+            let (p_in, p_d) = (c.supplied_power(&v), c.dissipated_power(&v));
+            e.supplied += 0.5 * h * (p_in + e.power.0);
+            e.dissipated += 0.5 * h * (p_d + e.power.1);
+            e.stored = c.stored_energy(&v);
+            e.power = (p_in, p_d);
+        }
+    }
+
     /// Accept the present solution at `self.time`; returns whether a
     /// component reported a discontinuity.
     fn accept(&mut self, h: f64) -> bool {
@@ -1019,6 +1071,7 @@ impl Simulator {
             self.ledger.dissipated += 0.5 * h * (p_d + self.ledger_power.1);
             self.ledger.stored = s;
             self.ledger_power = (p_in, p_d);
+            self.energy_per_component(h);
         }
         {
             let view = View {
@@ -1092,11 +1145,26 @@ impl Simulator {
         self.initial_state(spec.uic)?;
         if self.opts.energy {
             let (s, p_in, p_d) = self.energy_now();
+            let v = self.view();
+            let components = self
+                .comps
+                .iter()
+                .map(|c| {
+                    let e = c.stored_energy(&v);
+                    ComponentEnergy {
+                        stored_start: e,
+                        stored: e,
+                        power: (c.supplied_power(&v), c.dissipated_power(&v)),
+                        ..ComponentEnergy::default()
+                    }
+                })
+                .collect();
             self.ledger = Ledger {
                 supplied: 0.0,
                 dissipated: 0.0,
                 stored_start: s,
                 stored: s,
+                components,
             };
             self.ledger_power = (p_in, p_d);
         }

@@ -48,7 +48,7 @@ const STATES: [InternalDecl; 2] = [
     },
 ];
 
-static PARAMS: [ParamSpec; 15] = [
+static PARAMS: [ParamSpec; 16] = [
     ParamSpec::new("m", "kg", Default::Required, "vehicle mass").constraint(Constraint::Positive),
     ParamSpec::new("r", "m", Default::Required, "wheel radius").constraint(Constraint::Positive),
     ParamSpec::new("cd", "1", Default::Value(0.0), "drag coefficient").constraint(Constraint::NonNegative),
@@ -80,6 +80,13 @@ static PARAMS: [ParamSpec; 15] = [
     .constraint(Constraint::Positive),
     ParamSpec::new("t_max", "N*m", Default::Value(f64::INFINITY), "largest traction torque")
         .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "p_max",
+        "W",
+        Default::Value(f64::INFINITY),
+        "largest traction power at the wheels: the traction limit is min(t_max, p_max·r/v)",
+    )
+    .constraint(Constraint::Positive),
     ParamSpec::new("b_max", "N*m", Default::Value(f64::INFINITY), "largest brake torque")
         .constraint(Constraint::Positive),
     ParamSpec::new(
@@ -156,6 +163,7 @@ pub struct Driver {
     ki: f64,
     tf: f64,
     t_max: f64,
+    p_max: f64,
     b_max: f64,
     v_stop: f64,
     b_stop: f64,
@@ -202,6 +210,7 @@ impl Driver {
             ki: p.get("ki"),
             tf: p.get("tf"),
             t_max: p.get("t_max"),
+            p_max: p.get("p_max"),
             b_max: p.get("b_max"),
             v_stop: p.get("v_stop"),
             b_stop: p.get("b_stop"),
@@ -268,14 +277,32 @@ impl Driver {
         self.torque(a, b, c, d, e).t
     }
 
-    /// The region for reference speed `vref` and torque `t`, sticky on
-    /// the boundaries.
-    fn region_for(&self, vref: f64, t: f64) -> Region {
+    /// The traction limit at vehicle speed `v`, `min(t_max, p_max·r/v)`,
+    /// and its derivative in `v`.
+    fn t_limit(&self, v: f64) -> (f64, f64) {
+        let va = v.abs().max(self.v_stop);
+        let tp = self.p_max * self.r / va;
+        if tp < self.t_max {
+            let d = if v.abs() > self.v_stop {
+                -tp / va * v.signum()
+            } else {
+                0.0
+            };
+            (tp, d)
+        } else {
+            (self.t_max, 0.0)
+        }
+    }
+
+    /// The region for reference speed `vref`, speed `v` and torque `t`,
+    /// sticky on the boundaries.
+    fn region_for(&self, vref: f64, v: f64, t: f64) -> Region {
         if vref <= self.v_stop {
             return Region::Stopped;
         }
         let now = self.region;
-        if t > self.t_max || (now == Region::TractionMax && t == self.t_max) {
+        let t_max = self.t_limit(v).0;
+        if t > t_max || (now == Region::TractionMax && t == t_max) {
             Region::TractionMax
         } else if t < -self.b_max || (now == Region::BrakeMax && t == -self.b_max) {
             Region::BrakeMax
@@ -287,7 +314,19 @@ impl Driver {
     }
 
     fn next_region(&self, v: &View<'_>) -> Region {
-        self.region_for(v.x(self.u[0]), self.requested(v, false))
+        self.region_for(v.x(self.u[0]), v.x(self.u[1]), self.requested(v, false))
+    }
+
+    /// The requested torque less the threshold between two regions, at
+    /// the previous or present point (its sign change locates the event).
+    fn margin(&self, v: &View<'_>, prev: bool, a: Region, b: Region) -> f64 {
+        let t = self.requested(v, prev);
+        let vv = if prev { v.x_prev(self.u[1]) } else { v.x(self.u[1]) };
+        match (a, b) {
+            (Region::TractionMax, _) | (_, Region::TractionMax) => t - self.t_limit(vv).0,
+            (Region::BrakeMax, _) | (_, Region::BrakeMax) => t + self.b_max,
+            _ => t,
+        }
     }
 }
 
@@ -346,7 +385,11 @@ impl Component for Driver {
         let (tr_row, br_row) = match self.region {
             Region::Stopped => (zero, ([0.0; 5], self.b_stop)),
             Region::Traction => (lin(tq.t, tq.d, 1.0), zero),
-            Region::TractionMax => (([0.0; 5], self.t_max), zero),
+            Region::TractionMax => {
+                // y = t_limit(v), linearised in v.
+                let (tl, dtl) = self.t_limit(xin[1]);
+                (([0.0, -dtl, 0.0, 0.0, 0.0], tl - dtl * xin[1]), zero)
+            }
             Region::Brake => (zero, lin(tq.t, tq.d, -1.0)),
             Region::BrakeMax => (zero, ([0.0; 5], self.b_max)),
         };
@@ -362,10 +405,17 @@ impl Component for Driver {
         // the operating point.
         let xv = l.x(x);
         let (qd, a0) = l.integrate(sx, xv);
-        if tran && self.region != Region::Stopped {
+        // The integral stops while the output sits on a limit (clamping
+        // anti-windup: the powertrain cannot give more).
+        let integrating = matches!(self.region, Region::Traction | Region::Brake);
+        if tran && integrating {
             l.add_g(g[2][3], a0);
             l.add_g(g[2][0], -self.ki);
             l.add_g(g[2][1], self.ki);
+            l.add_b(x, a0 * xv - qd);
+        } else if tran && self.region != Region::Stopped {
+            // Held: dx/dt = 0.
+            l.add_g(g[2][3], a0);
             l.add_b(x, a0 * xv - qd);
         } else {
             l.add_g(g[2][3], 1.0);
@@ -395,14 +445,11 @@ impl Component for Driver {
         if (next == Region::Stopped) != (self.region == Region::Stopped) {
             return Some(v.crossing_time(vr0, vr1, self.v_stop));
         }
-        let (t0, t1) = (self.requested(v, true), self.requested(v, false));
-        // The threshold between the present region and the next.
-        let thr = match (self.region, next) {
-            (Region::TractionMax, _) | (_, Region::TractionMax) => self.t_max,
-            (Region::BrakeMax, _) | (_, Region::BrakeMax) => -self.b_max,
-            _ => 0.0,
-        };
-        Some(v.crossing_time(t0, t1, thr))
+        let (m0, m1) = (
+            self.margin(v, true, self.region, next),
+            self.margin(v, false, self.region, next),
+        );
+        Some(v.crossing_time(m0, m1, 0.0))
     }
     fn has_accept(&self) -> bool {
         true

@@ -1,0 +1,72 @@
+//! The flagship: the series hybrid bus of the seed thesis (table 8-1) on
+//! CBD14 (`netlists/series_hybrid_bus.cir`), against the fuel economy
+//! measured on the real bus and against conservation of energy.
+
+use rcfsim::core::prelude::*;
+use rcfsim::run::{prepare, Overrides};
+use std::path::Path;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The cycle's own distance, integrated here from the CSV (trapezoids).
+fn cycle_distance() -> f64 {
+    let text = std::fs::read_to_string(root().join("netlists/data/cbd14_0p1s.csv")).unwrap();
+    let pts: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let mut it = l.split(',').map(|v| v.trim().parse::<f64>().unwrap());
+            (it.next().unwrap(), it.next().unwrap())
+        })
+        .collect();
+    pts.windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum()
+}
+
+/// One run of the flagship deck with the energy ledger:
+/// - the fuel economy (distance driven / fuel burnt) is within ±10 % of
+///   the 1.91 km/L measured on the New Flyer bus (thesis table 8-2; the
+///   issue's bound);
+/// - the whole-system energy balance (fuel in; engine, generator, motor,
+///   gear, brake, battery and road losses; stored energy) closes to 0.5 %
+///   (the bound; it is at 1e-4 in practice, the trapezoidal power
+///   sums against the integration);
+/// - the energy management holds the SOC near its 65 % target (within
+///   ±5 % over the whole cycle);
+/// - the bus drives the cycle: at least 85 % of the cycle's distance (the
+///   140 kW / 440 N·m motor cannot follow CBD14's steepest accelerations,
+///   as in the thesis).
+#[test]
+fn flagship_bus_fuel_economy_energy_balance_and_soc() {
+    let deck = root().join("netlists/series_hybrid_bus.cir");
+    let ov = Overrides {
+        energy: true,
+        quiet: true,
+        ..Overrides::default()
+    };
+    let mut p = prepare(&deck, &ov).unwrap_or_else(|f| panic!("{}", f.message()));
+    let (spec, _) = p.deck.analyses.tran.clone().unwrap();
+    let mut s = MemorySink::default();
+    p.sim.tran(&spec, &p.columns, &mut s).unwrap();
+    let last = |n: &str| *s.column(n).unwrap_or_else(|| panic!("no column {n}")).last().unwrap();
+    let (dist, fuel) = (last("veh.distance"), last("eng.fuel"));
+    let km_per_l = dist / 1000.0 / fuel;
+    let closure = p.sim.ledger().closure_error();
+    let soc = s.column("bat.soc").unwrap();
+    let (lo, hi) = soc.iter().fold((1.0f64, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let cycle = cycle_distance();
+    println!(
+        "{km_per_l:.4} km/L ({:+.1} % against 1.91), {:.3} km of {:.3} km, fuel {fuel:.4} L, closure {closure:.2e}, SOC {lo:.4}..{hi:.4}",
+        (km_per_l / 1.91 - 1.0) * 100.0,
+        dist / 1e3,
+        cycle / 1e3
+    );
+    assert!((km_per_l / 1.91 - 1.0).abs() < 0.10, "fuel economy {km_per_l} km/L");
+    assert!(closure.abs() < 5e-3, "energy closure {closure}");
+    assert!(lo > 0.60 && hi < 0.70, "SOC {lo}..{hi}");
+    assert!(dist > 0.85 * cycle, "drove {dist} m of {cycle} m");
+}
