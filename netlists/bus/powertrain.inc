@@ -1,0 +1,37 @@
+* The series hybrid bus of the seed thesis (table 8-1): everything but the
+* speed reference (node vref, m/s) and the analysis. Included by
+* netlists/series_hybrid_bus.cir (CBD14) and netlists/bus/acceleration.cir.
+* Every value is traced in docs/validation/series-hybrid-bus.md.
+*
+* ---- drive cycle and automatic driver (thesis 7.5, 7.6) ----
+Avs body v velocity_sensor
+Adrv vref v trac brk driver m=19500 r=0.47 cd=0.65 area=7.4 rho=1.29 cr=0.012
++ kp=9000 ki=4500 tf=0.5 t_max=6375 p_max=126e3 b_max=60000
+* ---- brake blending: regenerate up to the motor's torque, friction for the rest ----
+Aregen brk regen saturation min=0 max=6375
+Afric brk regen fric sum k1=1 k2=-1
+* motor torque: traction through the gear (eta 0.9 motoring), regeneration back through it
+Amcmd trac regen mcmd sum k1=0.069013112 k2=-0.055900621
+Afcmd fric fcmd gain k=2.5e-5
+* ---- traction drive: motor, gear, wheel, body ----
+Amot dcm 0 mshaft mcmd map_machine tau_max=440 p_max=140e3 v_min=300 map="../data/motor_map_MC_AC75.csv"
++ spd_scale=1.52 trq_scale=1.6228
+Agear mshaft hub gear ratio=16.1 eta=0.9
+Abrake hub fcmd brake tau_max=40000 w_reg=0.05
+Awh hub body rolling_wheel r=0.47 j=27
+Aveh body vehicle_body m=19500 cd=0.65 area=7.4 rho=1.29 cr=0.012
+* ---- DC bus: battery, traction power sensor ----
+Abat dc 0 amb soc battery ns=168 np=5 ocv_file="../data/li_cell_voc.csv" r_file="../data/li_cell_r.csv"
++ cap_file="../data/li_cell_capacity.csv" mcp=300.7 ha=0.297 soc0=0.65 t0=298.15
+Aamb amb 0 temperature_source value=298.15
+Aptr dc dcm dcm 0 ptrac power_sensor
+* ---- engine-generator set (thesis 6.2, 7.7) ----
+Aeng eshaft ecmd engine fuel_map="../data/engine_map_FC_CI171.csv" wot="../data/engine_max_torque_FC_CI171.csv"
++ trq_scale=1.0875 p_max=150e3 w_max=261.8 w_idle=87.96 g_idle=20 t=1.5
+Aje eshaft inertia j=2.5
+Agen dc 0 eshaft gcmd map_machine tau_max=1074 p_max=160e3 eta=0.931 v_min=300
+Aws eshaft weng speed_sensor
+Agc wref weng gcmd sum k1=200 k2=-200
+* ---- energy management (thesis 7.7, 8.2) ----
+Aems ptrac soc weng wref ecmd ems soc_target=0.65 k_soc=500e3 p_max=150e3 p_on=5e3 p_off=2e3
++ w_on=167.55 w_idle=87.96 t_max=895.4
