@@ -1,7 +1,8 @@
 //! Guards the fast path of a linear circuit at a fixed step: the
-//! factorisation is reused and the storage elements' history currents come
-//! from the state store, precomputed at the previous step's refresh
-//! (`StateStore::refresh_linear` → `add_storage_rhs`). Forcing a numeric
+//! factorisation is reused, the linear components are not called, and the
+//! storage elements' history currents come from the state store
+//! (`StateStore::add_storage_rhs`, the states refreshed from the solution
+//! by `StateStore::refresh_linear`). Forcing a numeric
 //! refactorisation every step (`always_refactor`) loads every component
 //! instead, an independent path: both must give the same waveform to
 //! round-off, through breakpoints (PULSE corners cut the step and change

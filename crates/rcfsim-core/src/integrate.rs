@@ -182,20 +182,6 @@ pub struct StateStore {
     storage: Vec<(u32, u32, u32)>,
     /// Right-hand-side incidence of storage histories: (row, coefficient).
     storage_terms: Vec<(u32, f64)>,
-    /// For every entry of `lin`, its range in `storage_terms` (empty when
-    /// the linear state is not a storage element).
-    lin_storage: Vec<(u32, u32)>,
-    /// The next step's storage history currents, summed per row, computed
-    /// by [`StateStore::refresh_linear`] on the assumption that the step is
-    /// accepted and the next one uses the same coefficients (a fixed step):
-    /// then [`StateStore::add_storage_rhs`] adds this vector instead of
-    /// walking the states again.
-    spec: Vec<f64>,
-    /// The coefficients `spec` was computed with, and the rotation count
-    /// it is valid for.
-    spec_for: Option<([u64; 3], u64)>,
-    /// Accepted steps (ring rotations) so far.
-    rotations: u64,
 }
 
 impl StateStore {
@@ -210,10 +196,6 @@ impl StateStore {
             lin_terms: Vec::new(),
             storage: Vec::new(),
             storage_terms: Vec::new(),
-            lin_storage: Vec::new(),
-            spec: Vec::new(),
-            spec_for: None,
-            rotations: 0,
         }
     }
 
@@ -262,8 +244,6 @@ impl StateStore {
             }
         }
         self.lin.push((id.0, start, self.lin_terms.len() as u32));
-        let end = self.storage_terms.len() as u32;
-        self.lin_storage.push((end, end));
         id
     }
 
@@ -278,35 +258,11 @@ impl StateStore {
                 self.storage_terms.push((i as u32, c));
             }
         }
-        let end = self.storage_terms.len() as u32;
-        self.storage.push((id.0, start, end));
-        // The state is (almost always) the linear state declared last.
-        if let Some(k) = self.lin.iter().rposition(|l| l.0 == id.0) {
-            self.lin_storage[k] = (start, end);
-        }
-        let rows = self.storage_terms[start as usize..]
-            .iter()
-            .map(|t| t.0 as usize + 1)
-            .max()
-            .unwrap_or(0);
-        if rows > self.spec.len() {
-            self.spec.resize(rows, 0.0);
-        }
-        self.spec_for = None;
-    }
-
-    fn coeff_key(c: &Coeffs) -> [u64; 3] {
-        [c.a[1].to_bits(), c.a[2].to_bits(), c.b1.to_bits()]
+        self.storage.push((id.0, start, self.storage_terms.len() as u32));
     }
 
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
-        if self.spec_for == Some((Self::coeff_key(c), self.rotations)) {
-            for (r, h) in rhs.iter_mut().zip(&self.spec) {
-                *r += h;
-            }
-            return;
-        }
         let (q1, q2, d1) = (&self.q[self.lv(1)], &self.q[self.lv(2)], &self.qd[self.dlv(1)]);
         for &(id, a, b) in &self.storage {
             let i = id as usize;
@@ -342,33 +298,15 @@ impl StateStore {
         let mut ds = ds.map(Some);
         let dq0 = ds[d0].take().expect("distinct levels");
         let dq1 = ds[d1].take().expect("distinct levels");
-        // With a time step's coefficients, also the next step's history
-        // currents (`a₁·q + a₂·qₙ + b₁·q̇`, the levels as they will be after
-        // the accept), in case that step is the same.
-        let speculate = c.order > 0 && !self.storage.is_empty();
-        if speculate {
-            self.spec.fill(0.0);
-        }
-        for (k, &(id, a, b)) in self.lin.iter().enumerate() {
+        for &(id, a, b) in &self.lin {
             let i = id as usize;
             let q: f64 = self.lin_terms[a as usize..b as usize]
                 .iter()
                 .map(|&(u, k)| k * x[u as usize])
                 .sum();
             q0[i] = q;
-            let qd = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
-            dq0[i] = qd;
-            if speculate {
-                let (sa, sb) = self.lin_storage[k];
-                if sa < sb {
-                    let hist = c.a[1] * q + c.a[2] * q1[i] + c.b1 * qd;
-                    for &(row, kk) in &self.storage_terms[sa as usize..sb as usize] {
-                        self.spec[row as usize] += kk * hist;
-                    }
-                }
-            }
+            dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
         }
-        self.spec_for = speculate.then(|| (Self::coeff_key(c), self.rotations + 1));
     }
 
     /// Number of states.
@@ -418,7 +356,6 @@ impl StateStore {
     /// whatever the oldest level held; every state writes it (by
     /// `integrate` or the refresh) before it is read.
     pub(crate) fn rotate(&mut self) {
-        self.rotations += 1;
         self.head = (self.head + DEPTH - 1) & (DEPTH - 1);
         self.dhead ^= 1;
     }
@@ -426,7 +363,6 @@ impl StateStore {
     /// Copy the last accepted values into the present level (at the start
     /// of a transient, so that the `t = 0` outputs read the initial state).
     pub(crate) fn seed_present(&mut self) {
-        self.spec_for = None;
         let (l0, l1, d0, d1) = (self.lv(0), self.lv(1), self.dlv(0), self.dlv(1));
         let src = self.q[l1].clone();
         self.q[l0].copy_from_slice(&src);
