@@ -168,6 +168,16 @@ pub struct Stats {
     pub max_step: f64,
 }
 
+/// What the driver does with a step after looking for events in it.
+enum EventRedo {
+    /// No event inside: keep it.
+    Accept,
+    /// Redo it to end at this time, just past the event.
+    To(f64),
+    /// Redo it as it was, from the state switched at its start.
+    Same,
+}
+
 /// The energy ledger of a run (with [`Options::energy`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Ledger {
@@ -1002,6 +1012,31 @@ impl Simulator {
         te
     }
 
+    /// After a step to `target` from `t` solved: does a component report
+    /// an event inside it? Then the step is redone, ending just past the
+    /// event (`To`), or, for an event at its very start, from the switched
+    /// state (`Same`); `Accept` otherwise (or after 50 attempts). The
+    /// solution is restored to the step's start for a redo.
+    fn locate_event(&mut self, target: f64, t: f64, tol: f64, hmin: f64, retries: &mut usize) -> EventRedo {
+        let Some(te) = self.event_time(target, t) else {
+            return EventRedo::Accept;
+        };
+        if te >= target - tol || *retries >= 50 {
+            return EventRedo::Accept;
+        }
+        self.stats.rejected_event += 1;
+        *retries += 1;
+        if te - t > hmin {
+            self.x.copy_from_slice(&self.x_prev);
+            return EventRedo::To((te + 0.5 * tol).min(target));
+        }
+        if self.switch_at_step_start(target, t) {
+            self.x.copy_from_slice(&self.x_prev);
+            return EventRedo::Same;
+        }
+        EventRedo::Accept
+    }
+
     /// An event located at the very start of the step just tried (the
     /// previous solution sits on a threshold, say a PI output reaching its
     /// limit exactly on a grid point): the discrete state changes at `t_prev`
@@ -1281,21 +1316,13 @@ impl Simulator {
                     }
                     Err(f) => return Err(self.fail_to_error(f, target)),
                 }
-                if let Some(te) = self.event_time(target, t) {
-                    let tol = self.opts.event_tol * h_nom;
-                    if te < target - tol && event_retries < 50 {
-                        self.stats.rejected_event += 1;
-                        event_retries += 1;
-                        if te - t > hmin {
-                            self.x.copy_from_slice(&self.x_prev);
-                            target = (te + 0.5 * tol).min(target);
-                            at_bp = false;
-                            continue;
-                        }
-                        if self.switch_at_step_start(target, t) {
-                            self.x.copy_from_slice(&self.x_prev);
-                            continue;
-                        }
+                match self.locate_event(target, t, self.opts.event_tol * h_nom, hmin, &mut event_retries) {
+                    EventRedo::Accept => {}
+                    EventRedo::Same => continue,
+                    EventRedo::To(te) => {
+                        target = te;
+                        at_bp = false;
+                        continue;
                     }
                 }
                 self.eval_probes(cols);
@@ -1396,21 +1423,19 @@ impl Simulator {
                     }
                     Err(f) => return Err(self.fail_to_error(f, target)),
                 }
-                if let Some(te) = self.event_time(target, t) {
-                    let tol = self.opts.event_tol * spec.step.min(tmax);
-                    if te < target - tol && event_retries < 50 {
-                        self.stats.rejected_event += 1;
-                        event_retries += 1;
-                        if te - t > hmin {
-                            self.x.copy_from_slice(&self.x_prev);
-                            target = (te + 0.5 * tol).min(target);
-                            at_bp = false;
-                            continue;
-                        }
-                        if self.switch_at_step_start(target, t) {
-                            self.x.copy_from_slice(&self.x_prev);
-                            continue;
-                        }
+                match self.locate_event(
+                    target,
+                    t,
+                    self.opts.event_tol * spec.step.min(tmax),
+                    hmin,
+                    &mut event_retries,
+                ) {
+                    EventRedo::Accept => {}
+                    EventRedo::Same => continue,
+                    EventRedo::To(te) => {
+                        target = te;
+                        at_bp = false;
+                        continue;
                     }
                 }
                 // Truncation error.
