@@ -714,6 +714,18 @@ impl Pi {
     }
 }
 
+/// For a value going from `x0` to `x1` over the step, in limit region
+/// `region`: the time at which it crosses into another region (the limit
+/// between them located by [`View::crossing_time`]), if it does.
+fn limit_event_time(v: &View<'_>, region: i8, x0: f64, x1: f64, lo: f64, hi: f64) -> Option<f64> {
+    let next = sticky_region(region, x1, lo, hi);
+    if next == region {
+        return None;
+    }
+    let thr = if next == 1 || region == 1 { hi } else { lo };
+    Some(v.crossing_time(x0, x1, thr))
+}
+
 /// The region of `v` against `[lo, hi]` (−1 below, 0 inside, +1 above),
 /// staying on a limit while `v` equals it.
 fn sticky_region(now: i8, v: f64, lo: f64, hi: f64) -> i8 {
@@ -837,15 +849,7 @@ impl Component for Pi {
     }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
         let (v0, v1) = (self.unclamped_at(v, true), self.unclamped_at(v, false));
-        let next = self.region_of(v1);
-        if next == self.region {
-            return None;
-        }
-        let thr = match (self.region, next) {
-            (_, 1) | (1, _) => self.max,
-            _ => self.min,
-        };
-        Some(v.crossing_time(v0, v1, thr))
+        limit_event_time(v, self.region, v0, v1, self.min, self.max)
     }
     fn has_accept(&self) -> bool {
         self.has_events()
@@ -1011,15 +1015,7 @@ impl Component for RateLimiter {
     }
     fn event_time(&self, v: &View<'_>) -> Option<f64> {
         let (r0, r1) = (self.rate(v, true), self.rate(v, false));
-        let next = self.region_of(r1);
-        if next == self.region {
-            return None;
-        }
-        let thr = match (self.region, next) {
-            (_, 1) | (1, _) => self.rising,
-            _ => self.falling,
-        };
-        Some(v.crossing_time(r0, r1, thr))
+        limit_event_time(v, self.region, r0, r1, self.falling, self.rising)
     }
     fn has_accept(&self) -> bool {
         true
