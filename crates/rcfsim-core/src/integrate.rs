@@ -182,6 +182,12 @@ pub struct StateStore {
     storage: Vec<(u32, u32, u32)>,
     /// Right-hand-side incidence of storage histories: (row, coefficient).
     storage_terms: Vec<(u32, f64)>,
+    /// Linear states of one term, `q = k·x(u)` (a capacitor to the
+    /// reference, an inductor's flux): (state, unknown, k). The passes over
+    /// them skip the term ranges of the general lists.
+    lin1: Vec<(u32, u32, f64)>,
+    /// Storage elements of one right-hand-side term: (state, row, k).
+    storage1: Vec<(u32, u32, f64)>,
 }
 
 impl StateStore {
@@ -196,6 +202,8 @@ impl StateStore {
             lin_terms: Vec::new(),
             storage: Vec::new(),
             storage_terms: Vec::new(),
+            lin1: Vec::new(),
+            storage1: Vec::new(),
         }
     }
 
@@ -237,13 +245,17 @@ impl StateStore {
     ) -> StateId {
         let id = self.declare(owner, name, abstol);
         self.decls[id.0 as usize].linear = true;
-        let start = self.lin_terms.len() as u32;
-        for &(u, c) in terms {
-            if let Some(i) = u.index() {
-                self.lin_terms.push((i as u32, c));
-            }
+        let kept: Vec<(u32, f64)> = terms
+            .iter()
+            .filter_map(|&(u, c)| u.index().map(|i| (i as u32, c)))
+            .collect();
+        if let [(u, c)] = kept[..] {
+            self.lin1.push((id.0, u, c));
+        } else {
+            let start = self.lin_terms.len() as u32;
+            self.lin_terms.extend_from_slice(&kept);
+            self.lin.push((id.0, start, self.lin_terms.len() as u32));
         }
-        self.lin.push((id.0, start, self.lin_terms.len() as u32));
         id
     }
 
@@ -252,18 +264,35 @@ impl StateStore {
     /// when the matrix is reused the core adds them itself and need not
     /// call the owner.
     pub(crate) fn make_storage(&mut self, id: StateId, b_terms: &[(crate::matrix::Unknown, f64)]) {
-        let start = self.storage_terms.len() as u32;
-        for &(u, c) in b_terms {
-            if let Some(i) = u.index() {
-                self.storage_terms.push((i as u32, c));
-            }
+        let kept: Vec<(u32, f64)> = b_terms
+            .iter()
+            .filter_map(|&(u, c)| u.index().map(|i| (i as u32, c)))
+            .collect();
+        if let [(row, c)] = kept[..] {
+            self.storage1.push((id.0, row, c));
+        } else {
+            let start = self.storage_terms.len() as u32;
+            self.storage_terms.extend_from_slice(&kept);
+            self.storage.push((id.0, start, self.storage_terms.len() as u32));
         }
-        self.storage.push((id.0, start, self.storage_terms.len() as u32));
     }
 
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
         let (q1, q2, d1) = (&self.q[self.lv(1)], &self.q[self.lv(2)], &self.qd[self.dlv(1)]);
+        // The trapezoidal rule and BE do not reach two levels back: one
+        // stream fewer to read.
+        if c.a[2] == 0.0 {
+            for &(id, row, k) in &self.storage1 {
+                let i = id as usize;
+                rhs[row as usize] += k * (c.a[1] * q1[i] + c.b1 * d1[i]);
+            }
+        } else {
+            for &(id, row, k) in &self.storage1 {
+                let i = id as usize;
+                rhs[row as usize] += k * (c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i]);
+            }
+        }
         for &(id, a, b) in &self.storage {
             let i = id as usize;
             let hist = c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i];
@@ -298,6 +327,21 @@ impl StateStore {
         let mut ds = ds.map(Some);
         let dq0 = ds[d0].take().expect("distinct levels");
         let dq1 = ds[d1].take().expect("distinct levels");
+        if c.a[2] == 0.0 {
+            for &(id, u, k) in &self.lin1 {
+                let i = id as usize;
+                let q = k * x[u as usize];
+                q0[i] = q;
+                dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.b1 * dq1[i];
+            }
+        } else {
+            for &(id, u, k) in &self.lin1 {
+                let i = id as usize;
+                let q = k * x[u as usize];
+                q0[i] = q;
+                dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
+            }
+        }
         for &(id, a, b) in &self.lin {
             let i = id as usize;
             let q: f64 = self.lin_terms[a as usize..b as usize]
