@@ -1,5 +1,6 @@
 //! Regression tests, one module per thing they guard.
 
 mod netlist_names;
+mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;
 mod thermal_sources_outside_energy_ledger;

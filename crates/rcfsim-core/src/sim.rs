@@ -168,6 +168,19 @@ pub struct Stats {
     pub max_step: f64,
 }
 
+/// `Σ v·0` over `v`: 0 when every value is finite, NaN otherwise.
+fn all_finite_probe(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let mut chunks = v.chunks_exact(8);
+    for c in &mut chunks {
+        for k in 0..8 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    acc.iter().sum::<f64>() + tail
+}
+
 /// What the driver does with a step after looking for events in it.
 enum EventRedo {
     /// No event inside: keep it.
@@ -726,7 +739,14 @@ impl Simulator {
             self.solver.solve(&mut self.rhs[..n]);
             self.stats.solves += 1;
             self.stats.newton_iterations += 1;
-            if let Some(i) = self.rhs[..n].iter().position(|v| !v.is_finite()) {
+            // v·0 is 0 for a finite v and NaN otherwise: a sum in eight
+            // independent lanes (it vectorises), searched only when it is
+            // not finite.
+            let probe = all_finite_probe(&self.rhs[..n]);
+            if let Some(i) = (!probe.is_finite())
+                .then(|| self.rhs[..n].iter().position(|v| !v.is_finite()))
+                .flatten()
+            {
                 return Err(Fail::NonFinite(i));
             }
             if !self.nonlinear {
