@@ -12,7 +12,8 @@ use rcfsim::lib::electrical::controlled::Vccs;
 #[test]
 fn an_overflowing_solution_stops_the_run_with_the_node_named() {
     let mut c = Circuit::new();
-    c.add(Capacitor::new("C1", 1.0, Some(1.0)).unwrap(), &["a", "0"]).unwrap();
+    c.add(Capacitor::new("C1", 1.0, Some(1.0)).unwrap(), &["a", "0"])
+        .unwrap();
     // The current 10·v(a) flows from 0 through the source into a.
     c.add(Vccs::new("G1", 10.0), &["0", "a", "a", "0"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
