@@ -280,18 +280,9 @@ impl StateStore {
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
         let (q1, q2, d1) = (&self.q[self.lv(1)], &self.q[self.lv(2)], &self.qd[self.dlv(1)]);
-        // The trapezoidal rule and BE do not reach two levels back: one
-        // stream fewer to read.
-        if c.a[2] == 0.0 {
-            for &(id, row, k) in &self.storage1 {
-                let i = id as usize;
-                rhs[row as usize] += k * (c.a[1] * q1[i] + c.b1 * d1[i]);
-            }
-        } else {
-            for &(id, row, k) in &self.storage1 {
-                let i = id as usize;
-                rhs[row as usize] += k * (c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i]);
-            }
+        for &(id, row, k) in &self.storage1 {
+            let i = id as usize;
+            rhs[row as usize] += k * (c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i]);
         }
         for &(id, a, b) in &self.storage {
             let i = id as usize;
@@ -327,20 +318,11 @@ impl StateStore {
         let mut ds = ds.map(Some);
         let dq0 = ds[d0].take().expect("distinct levels");
         let dq1 = ds[d1].take().expect("distinct levels");
-        if c.a[2] == 0.0 {
-            for &(id, u, k) in &self.lin1 {
-                let i = id as usize;
-                let q = k * x[u as usize];
-                q0[i] = q;
-                dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.b1 * dq1[i];
-            }
-        } else {
-            for &(id, u, k) in &self.lin1 {
-                let i = id as usize;
-                let q = k * x[u as usize];
-                q0[i] = q;
-                dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
-            }
+        for &(id, u, k) in &self.lin1 {
+            let i = id as usize;
+            let q = k * x[u as usize];
+            q0[i] = q;
+            dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
         }
         for &(id, a, b) in &self.lin {
             let i = id as usize;

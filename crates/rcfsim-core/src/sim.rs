@@ -202,7 +202,8 @@ pub struct Ledger {
     pub stored_start: f64,
     /// Stored energy now (J).
     pub stored: f64,
-    /// The same four terms per component, in the circuit's order.
+    /// The same four terms per component, in the circuit's order; the
+    /// totals above are their sums.
     pub components: Vec<ComponentEnergy>,
 }
 
@@ -220,15 +221,6 @@ pub struct ComponentEnergy {
     /// Supplied and dissipated power at the last accepted point (W), for
     /// the trapezoidal sums.
     power: (f64, f64),
-}
-
-impl ComponentEnergy {
-    /// The net energy this component took from the rest of the system:
-    /// `dissipated + Δstored − supplied` (J). For a lossless converter or a
-    /// gear it is zero; for a source, minus what it delivered.
-    pub fn net_absorbed(&self) -> f64 {
-        self.dissipated + (self.stored - self.stored_start) - self.supplied
-    }
 }
 
 impl Ledger {
@@ -337,7 +329,6 @@ pub struct Simulator {
     h_last: f64,
     node_ic: Vec<(Unknown, f64)>,
     ledger: Ledger,
-    ledger_power: (f64, f64),
     probe_buf: Vec<f64>,
     probe_hist: [Vec<f64>; 3],
     probe_hist_t: [f64; 3],
@@ -409,7 +400,6 @@ impl Simulator {
             h_last: 0.0,
             node_ic: Vec::new(),
             ledger: Ledger::default(),
-            ledger_power: (0.0, 0.0),
             probe_buf: Vec::new(),
             probe_hist: Default::default(),
             probe_hist_t: [0.0; 3],
@@ -742,11 +732,8 @@ impl Simulator {
             // v·0 is 0 for a finite v and NaN otherwise: a sum in eight
             // independent lanes (it vectorises), searched only when it is
             // not finite.
-            let probe = all_finite_probe(&self.rhs[..n]);
-            if let Some(i) = (!probe.is_finite())
-                .then(|| self.rhs[..n].iter().position(|v| !v.is_finite()))
-                .flatten()
-            {
+            if !all_finite_probe(&self.rhs[..n]).is_finite() {
+                let i = self.rhs[..n].iter().position(|v| !v.is_finite()).unwrap_or(0);
                 return Err(Fail::NonFinite(i));
             }
             if !self.nonlinear {
@@ -1085,17 +1072,6 @@ impl Simulator {
         changed
     }
 
-    fn energy_now(&self) -> (f64, f64, f64) {
-        let v = self.view();
-        let (mut s, mut p_in, mut p_d) = (0.0, 0.0, 0.0);
-        for c in self.comps.iter() {
-            s += c.stored_energy(&v);
-            p_in += c.supplied_power(&v);
-            p_d += c.dissipated_power(&v);
-        }
-        (s, p_in, p_d)
-    }
-
     /// Advance every component's ledger terms over an accepted step `h`.
     fn energy_per_component(&mut self, h: f64) {
         let v = View {
@@ -1107,13 +1083,20 @@ impl Simulator {
             time_prev: self.times[0],
             mode: Mode::Tran,
         };
+        let (mut supplied, mut dissipated, mut stored) = (0.0, 0.0, 0.0);
         for (c, e) in self.comps.iter().zip(self.ledger.components.iter_mut()) {
             let (p_in, p_d) = (c.supplied_power(&v), c.dissipated_power(&v));
             e.supplied += 0.5 * h * (p_in + e.power.0);
             e.dissipated += 0.5 * h * (p_d + e.power.1);
             e.stored = c.stored_energy(&v);
             e.power = (p_in, p_d);
+            supplied += e.supplied;
+            dissipated += e.dissipated;
+            stored += e.stored;
         }
+        self.ledger.supplied = supplied;
+        self.ledger.dissipated = dissipated;
+        self.ledger.stored = stored;
     }
 
     /// Accept the present solution at `self.time`; returns whether a
@@ -1121,11 +1104,6 @@ impl Simulator {
     fn accept(&mut self, h: f64) -> bool {
         let mut disc = false;
         if self.opts.energy {
-            let (s, p_in, p_d) = self.energy_now();
-            self.ledger.supplied += 0.5 * h * (p_in + self.ledger_power.0);
-            self.ledger.dissipated += 0.5 * h * (p_d + self.ledger_power.1);
-            self.ledger.stored = s;
-            self.ledger_power = (p_in, p_d);
             self.energy_per_component(h);
         }
         {
@@ -1199,9 +1177,8 @@ impl Simulator {
         }
         self.initial_state(spec.uic)?;
         if self.opts.energy {
-            let (s, p_in, p_d) = self.energy_now();
             let v = self.view();
-            let components = self
+            let components: Vec<ComponentEnergy> = self
                 .comps
                 .iter()
                 .map(|c| {
@@ -1214,6 +1191,7 @@ impl Simulator {
                     }
                 })
                 .collect();
+            let s = components.iter().map(|e| e.stored).sum();
             self.ledger = Ledger {
                 supplied: 0.0,
                 dissipated: 0.0,
@@ -1221,7 +1199,6 @@ impl Simulator {
                 stored: s,
                 components,
             };
-            self.ledger_power = (p_in, p_d);
         }
         sink.begin(cols)?;
         self.probe_buf = vec![0.0; cols.len()];
