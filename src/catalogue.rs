@@ -16,17 +16,7 @@ fn default_text(d: Default) -> String {
 }
 
 fn usage(info: &ComponentInfo) -> String {
-    let nodes: Vec<String> = info
-        .terminals
-        .iter()
-        .map(|t| {
-            if t.optional {
-                format!("[{}]", t.name)
-            } else {
-                t.name.to_string()
-            }
-        })
-        .collect();
+    let nodes: Vec<String> = info.terminals.iter().map(|t| t.usage_name()).collect();
     match info.letter {
         Some('K') => "Kname L1 L2 k".into(),
         Some('F') | Some('H') => format!("{}name p n VCTL gain", info.letter.unwrap_or('?')),

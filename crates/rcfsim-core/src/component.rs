@@ -54,6 +54,14 @@ impl TerminalDecl {
             optional: true,
         }
     }
+    /// The name as a usage line shows it: `[heat]` when optional.
+    pub fn usage_name(&self) -> String {
+        if self.optional {
+            format!("[{}]", self.name)
+        } else {
+            self.name.to_string()
+        }
+    }
 }
 
 /// The number of required (not optional) terminals in `t`.

@@ -1192,11 +1192,7 @@ impl<'d> Elab<'d> {
                     info.type_name,
                     info.terminals
                         .iter()
-                        .map(|t| if t.optional {
-                            format!("[{}]", t.name)
-                        } else {
-                            t.name.to_string()
-                        })
+                        .map(|t| t.usage_name())
                         .collect::<Vec<_>>()
                         .join(" "),
                     k
