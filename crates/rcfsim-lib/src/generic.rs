@@ -800,6 +800,8 @@ impl DirectedEfficiency {
 /// port and this does nothing.
 #[derive(Debug, Clone, Copy)]
 pub struct HeatPort<const N: usize> {
+    /// Whether the component was given its heat terminal.
+    wanted: bool,
     node: Option<Unknown>,
     slots: Option<[Slot; N]>,
 }
@@ -807,6 +809,7 @@ pub struct HeatPort<const N: usize> {
 impl<const N: usize> Default for HeatPort<N> {
     fn default() -> Self {
         HeatPort {
+            wanted: false,
             node: None,
             slots: None,
         }
@@ -814,10 +817,19 @@ impl<const N: usize> Default for HeatPort<N> {
 }
 
 impl<const N: usize> HeatPort<N> {
+    /// Connect the port or not (the optional heat terminal given or not).
+    pub fn set_wanted(&mut self, on: bool) {
+        self.wanted = on;
+    }
+    /// Whether the heat terminal is connected.
+    pub fn is_wanted(&self) -> bool {
+        self.wanted
+    }
     /// Reserve the port's row against the unknowns the losses depend on;
-    /// `terminal` is the thermal terminal's index, used when it is present.
-    pub fn setup(&mut self, s: &mut Setup<'_>, present: bool, terminal: usize, deps: [Unknown; N]) {
-        if !present {
+    /// `terminal` is the thermal terminal's index, used when the port is
+    /// wanted.
+    pub fn setup(&mut self, s: &mut Setup<'_>, terminal: usize, deps: [Unknown; N]) {
+        if !self.wanted {
             return;
         }
         let h = s.terminal(terminal);
@@ -836,9 +848,5 @@ impl<const N: usize> HeatPort<N> {
             gx -= grad[k] * x0[k];
         }
         l.add_b(h, gx + loss);
-    }
-    /// Whether the port is connected (set up with its terminal).
-    pub fn present(&self) -> bool {
-        self.node.is_some()
     }
 }

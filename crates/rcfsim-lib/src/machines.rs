@@ -98,8 +98,7 @@ pub struct DcMachine {
     u: (Unknown, Unknown, Unknown, Unknown),
     slots: Option<[Slot; 8]>,
     states: Option<[StateId; 2]>,
-    /// With a heat port (the optional fourth terminal): R·i² + B·ω² flow out.
-    has_heat: bool,
+    /// The optional heat port (fourth terminal): R·i² + B·ω² flow out.
     heat: HeatPort<2>,
 }
 
@@ -128,14 +127,13 @@ impl DcMachine {
             u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
             slots: None,
             states: None,
-            has_heat: false,
             heat: HeatPort::default(),
         }
     }
 
     /// With a heat port: connect it as the fourth terminal.
     pub fn with_heat_port(mut self, on: bool) -> Self {
-        self.has_heat = on;
+        self.heat.set_wanted(on);
         self
     }
 
@@ -161,13 +159,13 @@ impl Component for DcMachine {
         Self::INFO.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &TERMS[..3 + usize::from(self.has_heat)]
+        &TERMS[..3 + usize::from(self.heat.is_wanted())]
     }
     fn internals(&self) -> &[InternalDecl] {
         &CURRENT
     }
     fn is_linear(&self) -> bool {
-        !self.has_heat
+        !self.heat.is_wanted()
     }
     fn topology(&self) -> Vec<Branch> {
         // The armature is R in series with L and the back-EMF: a path at
@@ -199,7 +197,7 @@ impl Component for DcMachine {
             s.linear_storage("armature flux", 1e-12, &[(i, self.l)], &[(i, 1.0)]),
             s.linear_storage("angular momentum", 1e-9, &[(w, self.j)], &[(w, -1.0)]),
         ]);
-        self.heat.setup(s, self.has_heat, 3, [i, w]);
+        self.heat.setup(s, 3, [i, w]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
@@ -234,7 +232,7 @@ impl Component for DcMachine {
     fn needs_rhs_load(&self) -> bool {
         // Its history currents are storage terms the core adds itself;
         // a heat port's linearised losses are not.
-        self.has_heat
+        self.heat.is_wanted()
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &QUANTITIES
@@ -719,9 +717,8 @@ pub struct Pmsm {
     /// two output rows' four entries.
     slots: Option<([[Slot; 7]; 5], [Slot; 4])>,
     states: Option<[StateId; 3]>,
-    /// With a heat port (the optional eighth terminal): the copper and
-    /// friction losses flow out.
-    has_heat: bool,
+    /// The optional heat port (eighth terminal): the copper and friction
+    /// losses flow out.
     heat: HeatPort<3>,
 }
 
@@ -761,14 +758,13 @@ impl Pmsm {
             u: [Unknown::GROUND; 9],
             slots: None,
             states: None,
-            has_heat: false,
             heat: HeatPort::default(),
         }
     }
 
     /// With a heat port: connect it as the eighth terminal.
     pub fn with_heat_port(mut self, on: bool) -> Self {
-        self.has_heat = on;
+        self.heat.set_wanted(on);
         self
     }
 
@@ -846,7 +842,7 @@ impl Component for Pmsm {
         Self::INFO.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &PMSM_TERMS[..7 + usize::from(self.has_heat)]
+        &PMSM_TERMS[..7 + usize::from(self.heat.is_wanted())]
     }
     fn internals(&self) -> &[InternalDecl] {
         &PMSM_CURRENTS
@@ -883,7 +879,7 @@ impl Component for Pmsm {
             s.linear_state("q-axis flux", 1e-12, &[(iq, self.lq)]),
             s.linear_state("angular momentum", 1e-9, &[(t[2], self.j)]),
         ]);
-        self.heat.setup(s, self.has_heat, 7, [id, iq, t[2]]);
+        self.heat.setup(s, 7, [id, iq, t[2]]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {

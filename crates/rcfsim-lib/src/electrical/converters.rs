@@ -308,8 +308,7 @@ pub struct AveragedConverter {
     /// Rows lo_p, lo_n, hi_p, hi_n, j × columns lo_p, lo_n, hi_p, hi_n, d, j.
     slots: Option<[[Slot; 6]; 5]>,
     state: Option<StateId>,
-    /// With a heat port (the optional sixth terminal): rl·i² flows out.
-    has_heat: bool,
+    /// The optional heat port (sixth terminal): rl·i² flows out.
     heat: crate::generic::HeatPort<1>,
 }
 
@@ -355,13 +354,12 @@ impl AveragedConverter {
             u: [Unknown::GROUND; 6],
             slots: None,
             state: None,
-            has_heat: false,
             heat: crate::generic::HeatPort::default(),
         }
     }
     /// With a heat port: connect it as the sixth terminal.
     pub fn with_heat_port(mut self, on: bool) -> Self {
-        self.has_heat = on;
+        self.heat.set_wanted(on);
         self
     }
     /// A buck converter: terminals `in_p in_n out_p out_n d`.
@@ -453,7 +451,7 @@ impl Component for AveragedConverter {
         self.info.type_name
     }
     fn terminals(&self) -> &[TerminalDecl] {
-        &self.info.terminals[..5 + usize::from(self.has_heat)]
+        &self.info.terminals[..5 + usize::from(self.heat.is_wanted())]
     }
     fn internals(&self) -> &[InternalDecl] {
         &INDUCTOR_CURRENT
@@ -484,7 +482,7 @@ impl Component for AveragedConverter {
         let rows = [u[0], u[1], u[2], u[3], u[5]];
         self.slots = Some(rows.map(|r| u.map(|c| s.slot(r, c))));
         self.state = Some(s.linear_state("inductor flux", 1e-12, &[(j, self.l)]));
-        self.heat.setup(s, self.has_heat, 5, [j]);
+        self.heat.setup(s, 5, [j]);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
