@@ -191,7 +191,7 @@ impl Ems {
         if self.thermostat {
             return (self.p_set.min(self.p_max), 0.0, 0.0);
         }
-        let p = p_trac + self.p_aux + self.k_soc * (self.soc_target - soc);
+        let p = self.p_trac_sum(p_trac, soc);
         if p <= 0.0 {
             (0.0, 0.0, 0.0)
         } else if p >= self.p_max {

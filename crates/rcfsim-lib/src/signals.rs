@@ -600,6 +600,8 @@ const PID_Q: [QuantityDecl; 3] = [
 pub struct Pi {
     name: String,
     info: &'static ComponentInfo,
+    /// A PID (with the derivative filter's state), else a PI.
+    pid: bool,
     kp: f64,
     ki: f64,
     kd: f64,
@@ -639,6 +641,7 @@ impl Pi {
         Pi {
             name: name.into(),
             info: &Self::INFO,
+            pid: false,
             kp,
             ki,
             kd: 0.0,
@@ -657,6 +660,7 @@ impl Pi {
     pub fn pid(name: &str, kp: f64, ki: f64, kd: f64, tf: f64, min: f64, max: f64) -> Self {
         Pi {
             info: &Self::PID,
+            pid: true,
             kd,
             tf,
             ..Self::new(name, kp, ki, min, max)
@@ -690,7 +694,7 @@ impl Pi {
         Ok((min, max))
     }
     fn is_pid(&self) -> bool {
-        self.info.type_name == Self::PID.type_name
+        self.pid
     }
     /// The unclamped output `v = kp·e + x + kd/tf·(e − w)`.
     fn unclamped(&self, e: f64, x: f64, w: f64) -> f64 {
