@@ -75,14 +75,12 @@ pub const SIMPLICIAL_FILL_LIMIT: f64 = 6.0;
 enum Numeric {
     /// Not yet decided (before the first factorisation).
     Undecided,
-    /// faer's simplicial factors, solved by [`simplicial_solve`].
+    /// faer's simplicial factors, solved by rcfsim's [`Substitution`].
     Simplicial {
         lu: simplicial::SimplicialLu<usize, f64>,
         row_fwd: Vec<usize>,
         row_inv: Vec<usize>,
-        /// Reciprocals of U's diagonal: the back substitution is a serial
-        /// chain, and a multiplication has a fraction of a division's latency.
-        inv_diag: Vec<f64>,
+        sub: Substitution,
     },
     /// faer's own numeric LU (supernodal or simplicial as it chooses).
     Faer(NumericLu<usize, f64>),
@@ -146,21 +144,140 @@ fn singular(col_fwd: &[usize], e: LuError) -> FactorError {
     }
 }
 
-/// The factors' layout rcfsim's substitution relies on: the unit diagonal
-/// first in every column of L, the pivot last in every column of U.
-/// When it holds, fill `inv_diag` with the reciprocals of U's pivots.
-fn diagonals_in_place(lu: &simplicial::SimplicialLu<usize, f64>, inv_diag: &mut [f64]) -> bool {
-    let (l, u) = (lu.l_factor_unsorted(), lu.u_factor_unsorted());
-    let (lp, li) = (l.col_ptr(), l.row_idx());
-    let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
-    let ok =
-        (0..lu.ncols()).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
-    if ok {
-        for (j, d) in inv_diag.iter_mut().enumerate() {
-            *d = 1.0 / uv[up[j + 1] - 1];
+/// The simplicial factors copied into the layout of rcfsim's triangular
+/// solves: `P·A·Q = L·U` with L's unit diagonal and U's pivots taken out
+/// (U's as reciprocals: the back substitution is a serial chain, and a
+/// multiplication has a fraction of a division's latency), indices as `u32`
+/// and the two permutations folded in, so one solve is
+/// `w = P·b; w = L⁻¹·w; w = U⁻¹·w; x = Q·w` over compact arrays.
+///
+/// Rebuilt after every numeric factorisation into the same vectors (no
+/// allocation unless pivoting grows the factors); every index is checked
+/// against `n` there, which is what lets [`Substitution::solve`] index
+/// without bounds checks.
+#[derive(Default)]
+struct Substitution {
+    n: usize,
+    /// `w[k] = b[row_fwd[k]]`.
+    row_fwd: Vec<u32>,
+    /// `x[i] = w[col_inv[i]]`.
+    col_inv: Vec<u32>,
+    l_ptr: Vec<u32>,
+    l_idx: Vec<u32>,
+    l_val: Vec<f64>,
+    u_ptr: Vec<u32>,
+    u_idx: Vec<u32>,
+    u_val: Vec<f64>,
+    inv_diag: Vec<f64>,
+}
+
+impl Substitution {
+    /// Copy the factors. False when their layout is not the expected one
+    /// (the unit diagonal first in every column of L, the pivot last in
+    /// every column of U) or the system is too large for `u32` indices;
+    /// the caller then uses faer's solve.
+    fn rebuild(
+        &mut self,
+        lu: &simplicial::SimplicialLu<usize, f64>,
+        row_fwd: &[usize],
+        col_inv: &[usize],
+    ) -> bool {
+        let n = lu.ncols();
+        let (l, u) = (lu.l_factor_unsorted(), lu.u_factor_unsorted());
+        let (lp, li, lv) = (l.col_ptr(), l.row_idx(), l.val());
+        let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
+        if n >= u32::MAX as usize
+            || lp[n] >= u32::MAX as usize
+            || up[n] >= u32::MAX as usize
+            || row_fwd.len() != n
+            || col_inv.len() != n
+        {
+            return false;
+        }
+        let layout =
+            (0..n).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
+        if !layout
+            || li[..lp[n]].iter().chain(&ui[..up[n]]).any(|&i| i >= n)
+            || row_fwd.iter().chain(col_inv).any(|&i| i >= n)
+        {
+            return false;
+        }
+        self.n = n;
+        let narrow = |v: &mut Vec<u32>, from: &[usize]| {
+            v.clear();
+            v.extend(from.iter().map(|&i| i as u32));
+        };
+        narrow(&mut self.row_fwd, row_fwd);
+        narrow(&mut self.col_inv, col_inv);
+        for v in [&mut self.l_ptr, &mut self.l_idx, &mut self.u_ptr, &mut self.u_idx] {
+            v.clear();
+        }
+        self.l_val.clear();
+        self.u_val.clear();
+        self.inv_diag.clear();
+        self.l_ptr.push(0);
+        self.u_ptr.push(0);
+        for j in 0..n {
+            // L: skip the unit diagonal (first); U: the pivot (last).
+            let (a, b) = (lp[j] + 1, lp[j + 1]);
+            self.l_idx.extend(li[a..b].iter().map(|&i| i as u32));
+            self.l_val.extend_from_slice(&lv[a..b]);
+            self.l_ptr.push(self.l_idx.len() as u32);
+            let (a, b) = (up[j], up[j + 1] - 1);
+            self.u_idx.extend(ui[a..b].iter().map(|&i| i as u32));
+            self.u_val.extend_from_slice(&uv[a..b]);
+            self.u_ptr.push(self.u_idx.len() as u32);
+            self.inv_diag.push(1.0 / uv[b]);
+        }
+        true
+    }
+
+    /// `b ← A⁻¹·b`, with `w` (length ≥ n) as workspace.
+    fn solve(&self, w: &mut [f64], b: &mut [f64]) {
+        let n = self.n;
+        assert!(b.len() == n && w.len() >= n, "solve: right-hand side of the factored size");
+        // SAFETY: `rebuild` checked that every index in row_fwd, col_inv,
+        // l_idx and u_idx is below n, that l_ptr and u_ptr hold n + 1
+        // entries bounding their index and value arrays (they are built
+        // by pushing lengths, so they rise monotonically to the arrays'
+        // length), and inv_diag has n entries; b and w hold at least n.
+        unsafe {
+            let (rf, ci) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr());
+            let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
+            for k in 0..n {
+                *wp.add(k) = *bp.add(*rf.add(k) as usize);
+            }
+            let (lp, li, lv) = (self.l_ptr.as_ptr(), self.l_idx.as_ptr(), self.l_val.as_ptr());
+            for j in 0..n {
+                let xj = *wp.add(j);
+                if xj != 0.0 {
+                    let (a, e) = (*lp.add(j) as usize, *lp.add(j + 1) as usize);
+                    for p in a..e {
+                        *wp.add(*li.add(p) as usize) -= *lv.add(p) * xj;
+                    }
+                }
+            }
+            let (up, ui, uv, d) = (
+                self.u_ptr.as_ptr(),
+                self.u_idx.as_ptr(),
+                self.u_val.as_ptr(),
+                self.inv_diag.as_ptr(),
+            );
+            for j in (0..n).rev() {
+                let xj = *wp.add(j) * *d.add(j);
+                *wp.add(j) = xj;
+                if xj != 0.0 {
+                    let (a, e) = (*up.add(j) as usize, *up.add(j + 1) as usize);
+                    for p in a..e {
+                        *wp.add(*ui.add(p) as usize) -= *uv.add(p) * xj;
+                    }
+                }
+            }
+            for i in 0..n {
+                *bp.add(i) = *wp.add(*ci.add(i) as usize);
+            }
         }
     }
-    ok
 }
 
 /// Estimated cost of one solve with these factors, in units of one
@@ -181,46 +298,6 @@ fn solve_cost(lu: &simplicial::SimplicialLu<usize, f64>) -> f64 {
     }
     let nnz = (l.compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
     nnz.max(2.0 * 8.0 * longest as f64)
-}
-
-/// Solve with simplicial factors: `P·A·Q = L·U`, `x = Q·U⁻¹·L⁻¹·P·b`.
-fn simplicial_solve(
-    lu: &simplicial::SimplicialLu<usize, f64>,
-    inv_diag: &[f64],
-    row_fwd: &[usize],
-    col_inv: &[usize],
-    w: &mut [f64],
-    b: &mut [f64],
-) {
-    let n = b.len();
-    for i in 0..n {
-        w[i] = b[row_fwd[i]];
-    }
-    let l = lu.l_factor_unsorted();
-    let (lp, li, lv) = (l.col_ptr(), l.row_idx(), l.val());
-    for j in 0..n {
-        let xj = w[j];
-        if xj != 0.0 {
-            for p in lp[j] + 1..lp[j + 1] {
-                w[li[p]] -= lv[p] * xj;
-            }
-        }
-    }
-    let u = lu.u_factor_unsorted();
-    let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
-    for j in (0..n).rev() {
-        let last = up[j + 1] - 1;
-        let xj = w[j] * inv_diag[j];
-        w[j] = xj;
-        if xj != 0.0 {
-            for p in up[j]..last {
-                w[ui[p]] -= uv[p] * xj;
-            }
-        }
-    }
-    for i in 0..n {
-        b[i] = w[col_inv[i]];
-    }
 }
 
 impl LinearSolver for SparseLu {
@@ -278,8 +355,8 @@ impl LinearSolver for SparseLu {
                 .map_err(|e| singular(cf, e))?;
                 let nnz = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
                 let cost = solve_cost(&lu);
-                let mut inv_diag = vec![0.0; p.n];
-                let ok = diagonals_in_place(&lu, &mut inv_diag);
+                let mut sub = Substitution::default();
+                let ok = sub.rebuild(&lu, &row_fwd, ci);
                 if std::env::var("RCFSIM_DEBUG_LU").is_ok() {
                     eprintln!("order nd={use_nd}: nnz {nnz} cost {cost} diag-ok {ok}");
                 }
@@ -299,7 +376,7 @@ impl LinearSolver for SparseLu {
                             lu,
                             row_fwd,
                             row_inv,
-                            inv_diag,
+                            sub,
                         },
                     ));
                 }
@@ -322,7 +399,7 @@ impl LinearSolver for SparseLu {
                 lu,
                 row_fwd,
                 row_inv,
-                inv_diag,
+                sub,
             } => {
                 let mem = self.simplicial_mem.as_mut().expect("analyzed");
                 let (cf, ci): (&[usize], &[usize]) = if self.use_nd {
@@ -333,7 +410,7 @@ impl LinearSolver for SparseLu {
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
                 simplicial::factorize_simplicial_numeric_lu(row_fwd, row_inv, lu, a, perm, MemStack::new(mem))
                     .map_err(|e| singular(cf, e))?;
-                if !diagonals_in_place(lu, inv_diag) {
+                if !sub.rebuild(lu, row_fwd, ci) {
                     // Pivoting may reorder nothing that matters here, but
                     // if the layout ever differs, use faer's solve path.
                     self.numeric = Numeric::Undecided;
@@ -356,16 +433,7 @@ impl LinearSolver for SparseLu {
         assert!(self.factored, "solve after a successful factor");
         let symbolic = self.symbolic.as_ref().expect("analyzed");
         match &self.numeric {
-            Numeric::Simplicial {
-                lu, row_fwd, inv_diag, ..
-            } => {
-                let col_inv = if self.use_nd {
-                    &self.nd.1
-                } else {
-                    symbolic.col_perm().arrays().1
-                };
-                simplicial_solve(lu, inv_diag, row_fwd, col_inv, &mut self.work, rhs);
-            }
+            Numeric::Simplicial { sub, .. } => sub.solve(&mut self.work, rhs),
             Numeric::Faer(numeric) => {
                 let mem = self.solve_mem.as_mut().expect("analyzed");
                 let lu = sparse_lu::LuRef::new_unchecked(symbolic, numeric);
