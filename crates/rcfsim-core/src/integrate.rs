@@ -188,6 +188,11 @@ pub struct StateStore {
     lin1: Vec<(u32, u32, f64)>,
     /// Storage elements of one right-hand-side term: (state, row, k).
     storage1: Vec<(u32, u32, f64)>,
+    /// One more than the largest unknown in `lin1` (checked once per pass
+    /// against the solution's length, so the pass indexes unchecked).
+    one_term_unknowns_below: usize,
+    /// One more than the largest row in `storage1`.
+    one_term_rows_below: usize,
 }
 
 impl StateStore {
@@ -204,6 +209,8 @@ impl StateStore {
             storage_terms: Vec::new(),
             lin1: Vec::new(),
             storage1: Vec::new(),
+            one_term_unknowns_below: 0,
+            one_term_rows_below: 0,
         }
     }
 
@@ -251,6 +258,7 @@ impl StateStore {
             .collect();
         if let [(u, c)] = kept[..] {
             self.lin1.push((id.0, u, c));
+            self.one_term_unknowns_below = self.one_term_unknowns_below.max(u as usize + 1);
         } else {
             let start = self.lin_terms.len() as u32;
             self.lin_terms.extend_from_slice(&kept);
@@ -270,6 +278,7 @@ impl StateStore {
             .collect();
         if let [(row, c)] = kept[..] {
             self.storage1.push((id.0, row, c));
+            self.one_term_rows_below = self.one_term_rows_below.max(row as usize + 1);
         } else {
             let start = self.storage_terms.len() as u32;
             self.storage_terms.extend_from_slice(&kept);
@@ -279,14 +288,22 @@ impl StateStore {
 
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
-        let (q1, q2, d1) = (&self.q[self.lv(1)], &self.q[self.lv(2)], &self.qd[self.dlv(1)]);
+        let (q1, q2, d1) = (&self.q[self.lv(1)][..], &self.q[self.lv(2)][..], &self.qd[self.dlv(1)][..]);
+        let (a1, a2, b1) = (c.a[1], c.a[2], c.b1);
+        assert!(self.one_term_rows_below <= rhs.len(), "storage rows inside the right-hand side");
         for &(id, row, k) in &self.storage1 {
             let i = id as usize;
-            rhs[row as usize] += k * (c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i]);
+            // SAFETY: a state id indexes every level (each level grows with
+            // `declare`), and `make_storage` raised `one_term_rows_below`
+            // above every row, which the assertion holds under rhs.len().
+            unsafe {
+                let hist = a1 * q1.get_unchecked(i) + a2 * q2.get_unchecked(i) + b1 * d1.get_unchecked(i);
+                *rhs.get_unchecked_mut(row as usize) += k * hist;
+            }
         }
         for &(id, a, b) in &self.storage {
             let i = id as usize;
-            let hist = c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * d1[i];
+            let hist = a1 * q1[i] + a2 * q2[i] + b1 * d1[i];
             for &(row, k) in &self.storage_terms[a as usize..b as usize] {
                 rhs[row as usize] += k * hist;
             }
@@ -312,17 +329,27 @@ impl StateStore {
         let ds: [&mut Vec<f64>; 2] = [da, db];
         // Split borrows: level 0 written, levels 1 and 2 read.
         let mut qs = qs.map(Some);
-        let q0 = qs[l0].take().expect("distinct levels");
-        let q1 = qs[l1].take().expect("distinct levels");
-        let q2 = qs[l2].take().expect("distinct levels");
+        let q0: &mut [f64] = qs[l0].take().expect("distinct levels");
+        let q1: &[f64] = qs[l1].take().expect("distinct levels");
+        let q2: &[f64] = qs[l2].take().expect("distinct levels");
         let mut ds = ds.map(Some);
-        let dq0 = ds[d0].take().expect("distinct levels");
-        let dq1 = ds[d1].take().expect("distinct levels");
+        let dq0: &mut [f64] = ds[d0].take().expect("distinct levels");
+        let dq1: &[f64] = ds[d1].take().expect("distinct levels");
+        let [a0, a1, a2] = c.a;
+        let b1 = c.b1;
+        assert!(self.one_term_unknowns_below <= x.len(), "linear-state unknowns inside the solution");
         for &(id, u, k) in &self.lin1 {
             let i = id as usize;
-            let q = k * x[u as usize];
-            q0[i] = q;
-            dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
+            // SAFETY: a state id indexes every level (each level grows with
+            // `declare`), and `declare_linear` raised
+            // `one_term_unknowns_below` above every unknown, which the
+            // assertion holds under x.len().
+            unsafe {
+                let q = k * x.get_unchecked(u as usize);
+                *q0.get_unchecked_mut(i) = q;
+                *dq0.get_unchecked_mut(i) =
+                    a0 * q + a1 * q1.get_unchecked(i) + a2 * q2.get_unchecked(i) + b1 * dq1.get_unchecked(i);
+            }
         }
         for &(id, a, b) in &self.lin {
             let i = id as usize;
@@ -331,7 +358,7 @@ impl StateStore {
                 .map(|&(u, k)| k * x[u as usize])
                 .sum();
             q0[i] = q;
-            dq0[i] = c.a[0] * q + c.a[1] * q1[i] + c.a[2] * q2[i] + c.b1 * dq1[i];
+            dq0[i] = a0 * q + a1 * q1[i] + a2 * q2[i] + b1 * dq1[i];
         }
     }
 
