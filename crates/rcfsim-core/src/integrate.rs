@@ -288,9 +288,16 @@ impl StateStore {
 
     /// Add every storage element's history current to `rhs`.
     pub(crate) fn add_storage_rhs(&self, c: &Coeffs, rhs: &mut [f64]) {
-        let (q1, q2, d1) = (&self.q[self.lv(1)][..], &self.q[self.lv(2)][..], &self.qd[self.dlv(1)][..]);
+        let (q1, q2, d1) = (
+            &self.q[self.lv(1)][..],
+            &self.q[self.lv(2)][..],
+            &self.qd[self.dlv(1)][..],
+        );
         let (a1, a2, b1) = (c.a[1], c.a[2], c.b1);
-        assert!(self.one_term_rows_below <= rhs.len(), "storage rows inside the right-hand side");
+        assert!(
+            self.one_term_rows_below <= rhs.len(),
+            "storage rows inside the right-hand side"
+        );
         for &(id, row, k) in &self.storage1 {
             let i = id as usize;
             // SAFETY: a state id indexes every level (each level grows with
@@ -337,7 +344,10 @@ impl StateStore {
         let dq1: &[f64] = ds[d1].take().expect("distinct levels");
         let [a0, a1, a2] = c.a;
         let b1 = c.b1;
-        assert!(self.one_term_unknowns_below <= x.len(), "linear-state unknowns inside the solution");
+        assert!(
+            self.one_term_unknowns_below <= x.len(),
+            "linear-state unknowns inside the solution"
+        );
         for &(id, u, k) in &self.lin1 {
             let i = id as usize;
             // SAFETY: a state id indexes every level (each level grows with

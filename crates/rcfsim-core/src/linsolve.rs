@@ -75,13 +75,8 @@ pub const SIMPLICIAL_FILL_LIMIT: f64 = 6.0;
 enum Numeric {
     /// Not yet decided (before the first factorisation).
     Undecided,
-    /// faer's simplicial factors, solved by rcfsim's [`Substitution`].
-    Simplicial {
-        lu: simplicial::SimplicialLu<usize, f64>,
-        row_fwd: Vec<usize>,
-        row_inv: Vec<usize>,
-        sub: Substitution,
-    },
+    /// faer's simplicial factors, solved by rcfsim's substitution.
+    Simplicial(SimplicialFactors),
     /// faer's own numeric LU (supernodal or simplicial as it chooses).
     Faer(NumericLu<usize, f64>),
 }
@@ -131,7 +126,7 @@ impl SparseLu {
     }
     /// True when the simplicial path with rcfsim's substitution is in use.
     pub fn is_simplicial(&self) -> bool {
-        matches!(self.numeric, Numeric::Simplicial { .. })
+        matches!(self.numeric, Numeric::Simplicial(_))
     }
 }
 
@@ -144,23 +139,43 @@ fn singular(col_fwd: &[usize], e: LuError) -> FactorError {
     }
 }
 
-/// The simplicial factors copied into the layout of rcfsim's triangular
-/// solves: `P·A·Q = L·U` with L's unit diagonal and U's pivots taken out
-/// (U's as reciprocals: the back substitution is a serial chain, and a
-/// multiplication has a fraction of a division's latency), indices as `u32`
-/// and the two permutations folded in, so one solve is
-/// `w = P·b; w = L⁻¹·w; w = U⁻¹·w; x = Q·w` over compact arrays.
+/// faer's simplicial factors `P·A·Q = L·U` with what rcfsim's triangular
+/// solves need beside them: the column order's inverse, U's pivots as
+/// reciprocals (the back substitution is a serial chain, and a
+/// multiplication has a fraction of a division's latency), and whether the
+/// factors' layout was checked. One solve is
+/// `w = P·b; w = L⁻¹·w; w = U⁻¹·w; x = Q·w`, straight over faer's arrays.
 ///
-/// Rebuilt after every numeric factorisation into the same vectors (no
-/// allocation unless pivoting grows the factors); every index is checked
-/// against `n` there, which is what lets [`Substitution::solve`] index
-/// without bounds checks.
+/// The factors change only through [`SimplicialFactors::factor`], which
+/// checks them afterwards (the unit diagonal first in every column of L,
+/// the pivot last in every column of U, every index below n): that is what
+/// lets [`SimplicialFactors::solve`] index without bounds checks.
+struct SimplicialFactors {
+    lu: simplicial::SimplicialLu<usize, f64>,
+    row_fwd: Vec<usize>,
+    row_inv: Vec<usize>,
+    col_inv: Vec<usize>,
+    inv_diag: Vec<f64>,
+    /// The size the checks passed for; 0 until they did.
+    checked_n: usize,
+    /// A compact copy of the factors for repeated solves, and how many
+    /// solves the present factors have served.
+    compact: Compact,
+    solves: u32,
+}
+
+/// The checked factors copied into a compact layout: `u32` indices, L's
+/// unit diagonal and U's pivots taken out, so a solve streams 12 bytes per
+/// entry instead of 16 (on the 10k ladder 70 µs per step instead of 82).
+/// The copy costs about a tenth of a refactorisation, so it is made only
+/// when one factorisation serves a second solve (a linear circuit at a
+/// fixed step: every step after the first); factors that are redone every
+/// Newton iteration are solved where faer left them.
 #[derive(Default)]
-struct Substitution {
+struct Compact {
+    /// The size of the copied factors; 0 while there is no valid copy.
     n: usize,
-    /// `w[k] = b[row_fwd[k]]`.
     row_fwd: Vec<u32>,
-    /// `x[i] = w[col_inv[i]]`.
     col_inv: Vec<u32>,
     l_ptr: Vec<u32>,
     l_idx: Vec<u32>,
@@ -168,79 +183,186 @@ struct Substitution {
     u_ptr: Vec<u32>,
     u_idx: Vec<u32>,
     u_val: Vec<f64>,
-    inv_diag: Vec<f64>,
 }
 
-impl Substitution {
-    /// Copy the factors. False when their layout is not the expected one
-    /// (the unit diagonal first in every column of L, the pivot last in
-    /// every column of U) or the system is too large for `u32` indices;
-    /// the caller then uses faer's solve.
-    fn rebuild(
+impl SimplicialFactors {
+    fn new(n: usize, col_inv: &[usize]) -> Self {
+        SimplicialFactors {
+            lu: simplicial::SimplicialLu::new(),
+            row_fwd: vec![0; n],
+            row_inv: vec![0; n],
+            col_inv: col_inv.to_vec(),
+            inv_diag: vec![0.0; n],
+            checked_n: 0,
+            compact: Compact::default(),
+            solves: 0,
+        }
+    }
+
+    /// Factor `a` in the column order `perm` (whose inverse `new` was
+    /// given). `Ok(false)` when the factors' layout is not the one the
+    /// solve relies on (the caller then uses faer's solve).
+    fn factor(
         &mut self,
-        lu: &simplicial::SimplicialLu<usize, f64>,
-        row_fwd: &[usize],
-        col_inv: &[usize],
-    ) -> bool {
-        let n = lu.ncols();
-        let (l, u) = (lu.l_factor_unsorted(), lu.u_factor_unsorted());
+        a: SparseColMatRef<'_, usize, f64>,
+        perm: faer::perm::PermRef<'_, usize>,
+        mem: &mut MemBuffer,
+    ) -> Result<bool, FactorError> {
+        self.checked_n = 0;
+        self.compact.n = 0;
+        self.solves = 0;
+        let r = simplicial::factorize_simplicial_numeric_lu(
+            &mut self.row_fwd,
+            &mut self.row_inv,
+            &mut self.lu,
+            a,
+            perm,
+            MemStack::new(mem),
+        );
+        r.map_err(|e| singular(perm.arrays().0, e))?;
+        let n = self.lu.ncols();
+        if n >= u32::MAX as usize {
+            return Ok(false);
+        }
+        let (l, u) = (self.lu.l_factor_unsorted(), self.lu.u_factor_unsorted());
+        let (lp, li) = (l.col_ptr(), l.row_idx());
+        let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
+        let sizes = lp.len() == n + 1
+            && up.len() == n + 1
+            && li.len() >= lp[n]
+            && ui.len() >= up[n]
+            && l.val().len() >= lp[n]
+            && uv.len() >= up[n]
+            && self.row_fwd.len() == n
+            && self.col_inv.len() == n
+            && self.inv_diag.len() == n;
+        let layout =
+            sizes && (0..n).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
+        let below_n = |v: &[usize]| v.iter().copied().max().is_none_or(|m| m < n);
+        let ok = layout
+            && [&li[..lp[n]], &ui[..up[n]], &self.row_fwd[..], &self.col_inv[..]]
+                .into_iter()
+                .all(below_n);
+        if ok {
+            for (j, d) in self.inv_diag.iter_mut().enumerate() {
+                *d = 1.0 / uv[up[j + 1] - 1];
+            }
+            self.checked_n = n;
+        }
+        Ok(ok)
+    }
+
+    /// `b ← A⁻¹·b`, with `w` (length ≥ n) as workspace: from the compact
+    /// copy once these factors serve a second solve.
+    fn solve(&mut self, w: &mut [f64], b: &mut [f64]) {
+        if self.compact.n == 0 && self.solves >= 1 && self.checked_n > 0 {
+            self.make_compact();
+        }
+        self.solves = self.solves.saturating_add(1);
+        if self.compact.n > 0 {
+            self.compact.solve(&self.inv_diag, w, b);
+        } else {
+            self.solve_in_place(w, b);
+        }
+    }
+
+    /// Copy the checked factors into [`Compact`] (into its vectors: no
+    /// allocation unless the factors grew).
+    fn make_compact(&mut self) {
+        let n = self.checked_n;
+        let c = &mut self.compact;
+        c.n = 0;
+        let (l, u) = (self.lu.l_factor_unsorted(), self.lu.u_factor_unsorted());
         let (lp, li, lv) = (l.col_ptr(), l.row_idx(), l.val());
         let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
-        if n >= u32::MAX as usize
-            || lp[n] >= u32::MAX as usize
-            || up[n] >= u32::MAX as usize
-            || row_fwd.len() != n
-            || col_inv.len() != n
-        {
-            return false;
-        }
-        let layout =
-            (0..n).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
-        if !layout
-            || li[..lp[n]].iter().chain(&ui[..up[n]]).any(|&i| i >= n)
-            || row_fwd.iter().chain(col_inv).any(|&i| i >= n)
-        {
-            return false;
-        }
-        self.n = n;
         let narrow = |v: &mut Vec<u32>, from: &[usize]| {
             v.clear();
             v.extend(from.iter().map(|&i| i as u32));
         };
-        narrow(&mut self.row_fwd, row_fwd);
-        narrow(&mut self.col_inv, col_inv);
-        for v in [&mut self.l_ptr, &mut self.l_idx, &mut self.u_ptr, &mut self.u_idx] {
+        narrow(&mut c.row_fwd, &self.row_fwd);
+        narrow(&mut c.col_inv, &self.col_inv);
+        for v in [&mut c.l_ptr, &mut c.l_idx, &mut c.u_ptr, &mut c.u_idx] {
             v.clear();
         }
-        self.l_val.clear();
-        self.u_val.clear();
-        self.inv_diag.clear();
-        self.l_ptr.push(0);
-        self.u_ptr.push(0);
+        c.l_val.clear();
+        c.u_val.clear();
+        c.l_ptr.push(0);
+        c.u_ptr.push(0);
         for j in 0..n {
-            // L: skip the unit diagonal (first); U: the pivot (last).
-            let (a, b) = (lp[j] + 1, lp[j + 1]);
-            self.l_idx.extend(li[a..b].iter().map(|&i| i as u32));
-            self.l_val.extend_from_slice(&lv[a..b]);
-            self.l_ptr.push(self.l_idx.len() as u32);
-            let (a, b) = (up[j], up[j + 1] - 1);
-            self.u_idx.extend(ui[a..b].iter().map(|&i| i as u32));
-            self.u_val.extend_from_slice(&uv[a..b]);
-            self.u_ptr.push(self.u_idx.len() as u32);
-            self.inv_diag.push(1.0 / uv[b]);
+            let (la, lb, ua, ub) = (lp[j] + 1, lp[j + 1], up[j], up[j + 1] - 1);
+            c.l_idx.extend(li[la..lb].iter().map(|&i| i as u32));
+            c.l_val.extend_from_slice(&lv[la..lb]);
+            c.l_ptr.push(c.l_idx.len() as u32);
+            c.u_idx.extend(ui[ua..ub].iter().map(|&i| i as u32));
+            c.u_val.extend_from_slice(&uv[ua..ub]);
+            c.u_ptr.push(c.u_idx.len() as u32);
         }
-        true
+        c.n = n;
     }
 
-    /// `b ← A⁻¹·b`, with `w` (length ≥ n) as workspace.
-    fn solve(&self, w: &mut [f64], b: &mut [f64]) {
+    /// The solve over faer's arrays.
+    fn solve_in_place(&self, w: &mut [f64], b: &mut [f64]) {
+        let n = self.checked_n;
+        assert!(
+            b.len() == n && w.len() >= n,
+            "solve: checked factors of the right-hand side's size"
+        );
+        let (l, u) = (self.lu.l_factor_unsorted(), self.lu.u_factor_unsorted());
+        // SAFETY: `factor` checked, after the factors last changed, that L
+        // and U have n + 1 column pointers bounding their index and value
+        // arrays, that every column of L starts with its diagonal and every
+        // column of U ends with its pivot, and that every index in them,
+        // in row_fwd and in col_inv is below n; inv_diag has n entries and
+        // b and w at least n.
+        unsafe {
+            let (rf, ci) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr());
+            let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
+            for k in 0..n {
+                *wp.add(k) = *bp.add(*rf.add(k));
+            }
+            let (lp, li, lv) = (l.col_ptr().as_ptr(), l.row_idx().as_ptr(), l.val().as_ptr());
+            for j in 0..n {
+                let xj = *wp.add(j);
+                if xj != 0.0 {
+                    // Past the unit diagonal.
+                    for p in *lp.add(j) + 1..*lp.add(j + 1) {
+                        *wp.add(*li.add(p)) -= *lv.add(p) * xj;
+                    }
+                }
+            }
+            let (up, ui, uv) = (u.col_ptr().as_ptr(), u.row_idx().as_ptr(), u.val().as_ptr());
+            let d = self.inv_diag.as_ptr();
+            for j in (0..n).rev() {
+                let xj = *wp.add(j) * *d.add(j);
+                *wp.add(j) = xj;
+                if xj != 0.0 {
+                    // Short of the pivot.
+                    for p in *up.add(j)..*up.add(j + 1) - 1 {
+                        *wp.add(*ui.add(p)) -= *uv.add(p) * xj;
+                    }
+                }
+            }
+            for i in 0..n {
+                *bp.add(i) = *wp.add(*ci.add(i));
+            }
+        }
+    }
+}
+
+impl Compact {
+    /// The same substitution as [`SimplicialFactors::solve_in_place`] over
+    /// the copy; `inv_diag` comes from the factors it was copied from.
+    fn solve(&self, inv_diag: &[f64], w: &mut [f64], b: &mut [f64]) {
         let n = self.n;
-        assert!(b.len() == n && w.len() >= n, "solve: right-hand side of the factored size");
-        // SAFETY: `rebuild` checked that every index in row_fwd, col_inv,
-        // l_idx and u_idx is below n, that l_ptr and u_ptr hold n + 1
-        // entries bounding their index and value arrays (they are built
-        // by pushing lengths, so they rise monotonically to the arrays'
-        // length), and inv_diag has n entries; b and w hold at least n.
+        assert!(
+            b.len() == n && w.len() >= n && inv_diag.len() == n,
+            "solve: a copy of the right-hand side's size"
+        );
+        // SAFETY: `make_compact` copied factors that `factor` had checked
+        // (every index below n, n < u32::MAX, so the narrowing is exact),
+        // building l_ptr and u_ptr by pushing the index arrays' lengths:
+        // n + 1 entries rising to those lengths, the value arrays as long;
+        // inv_diag, b and w hold n or more.
         unsafe {
             let (rf, ci) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr());
             let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
@@ -251,24 +373,18 @@ impl Substitution {
             for j in 0..n {
                 let xj = *wp.add(j);
                 if xj != 0.0 {
-                    let (a, e) = (*lp.add(j) as usize, *lp.add(j + 1) as usize);
-                    for p in a..e {
+                    for p in *lp.add(j) as usize..*lp.add(j + 1) as usize {
                         *wp.add(*li.add(p) as usize) -= *lv.add(p) * xj;
                     }
                 }
             }
-            let (up, ui, uv, d) = (
-                self.u_ptr.as_ptr(),
-                self.u_idx.as_ptr(),
-                self.u_val.as_ptr(),
-                self.inv_diag.as_ptr(),
-            );
+            let (up, ui, uv) = (self.u_ptr.as_ptr(), self.u_idx.as_ptr(), self.u_val.as_ptr());
+            let d = inv_diag.as_ptr();
             for j in (0..n).rev() {
                 let xj = *wp.add(j) * *d.add(j);
                 *wp.add(j) = xj;
                 if xj != 0.0 {
-                    let (a, e) = (*up.add(j) as usize, *up.add(j + 1) as usize);
-                    for p in a..e {
+                    for p in *up.add(j) as usize..*up.add(j + 1) as usize {
                         *wp.add(*ui.add(p) as usize) -= *uv.add(p) * xj;
                     }
                 }
@@ -336,29 +452,19 @@ impl LinearSolver for SparseLu {
             let mem = self.simplicial_mem.as_mut().expect("analyzed");
             let mut best: Option<(f64, f64, bool, Numeric)> = None;
             for use_nd in [false, true] {
-                let mut lu = simplicial::SimplicialLu::new();
-                let (mut row_fwd, mut row_inv) = (vec![0; p.n], vec![0; p.n]);
                 let (cf, ci): (&[usize], &[usize]) = if use_nd {
                     (&self.nd.0, &self.nd.1)
                 } else {
                     symbolic.col_perm().arrays()
                 };
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
-                simplicial::factorize_simplicial_numeric_lu(
-                    &mut row_fwd,
-                    &mut row_inv,
-                    &mut lu,
-                    a,
-                    perm,
-                    MemStack::new(mem),
-                )
-                .map_err(|e| singular(cf, e))?;
+                let mut f = SimplicialFactors::new(p.n, ci);
+                let ok = f.factor(a, perm, mem)?;
+                let lu = &f.lu;
                 let nnz = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
-                let cost = solve_cost(&lu);
-                let mut sub = Substitution::default();
-                let ok = sub.rebuild(&lu, &row_fwd, ci);
+                let cost = solve_cost(lu);
                 if std::env::var("RCFSIM_DEBUG_LU").is_ok() {
-                    eprintln!("order nd={use_nd}: nnz {nnz} cost {cost} diag-ok {ok}");
+                    eprintln!("order nd={use_nd}: nnz {nnz} cost {cost} layout-ok {ok}");
                 }
                 if !ok {
                     continue;
@@ -368,17 +474,7 @@ impl LinearSolver for SparseLu {
                     Some((b, _, _, _)) => cost < *b,
                 };
                 if better {
-                    best = Some((
-                        cost,
-                        nnz,
-                        use_nd,
-                        Numeric::Simplicial {
-                            lu,
-                            row_fwd,
-                            row_inv,
-                            sub,
-                        },
-                    ));
+                    best = Some((cost, nnz, use_nd, Numeric::Simplicial(f)));
                 }
             }
             match best {
@@ -395,12 +491,7 @@ impl LinearSolver for SparseLu {
             }
         }
         match &mut self.numeric {
-            Numeric::Simplicial {
-                lu,
-                row_fwd,
-                row_inv,
-                sub,
-            } => {
+            Numeric::Simplicial(f) => {
                 let mem = self.simplicial_mem.as_mut().expect("analyzed");
                 let (cf, ci): (&[usize], &[usize]) = if self.use_nd {
                     (&self.nd.0, &self.nd.1)
@@ -408,9 +499,7 @@ impl LinearSolver for SparseLu {
                     symbolic.col_perm().arrays()
                 };
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
-                simplicial::factorize_simplicial_numeric_lu(row_fwd, row_inv, lu, a, perm, MemStack::new(mem))
-                    .map_err(|e| singular(cf, e))?;
-                if !sub.rebuild(lu, row_fwd, ci) {
+                if !f.factor(a, perm, mem)? {
                     // Pivoting may reorder nothing that matters here, but
                     // if the layout ever differs, use faer's solve path.
                     self.numeric = Numeric::Undecided;
@@ -432,11 +521,11 @@ impl LinearSolver for SparseLu {
     fn solve(&mut self, rhs: &mut [f64]) {
         assert!(self.factored, "solve after a successful factor");
         let symbolic = self.symbolic.as_ref().expect("analyzed");
-        match &self.numeric {
-            Numeric::Simplicial { sub, .. } => sub.solve(&mut self.work, rhs),
+        match &mut self.numeric {
+            Numeric::Simplicial(f) => f.solve(&mut self.work, rhs),
             Numeric::Faer(numeric) => {
                 let mem = self.solve_mem.as_mut().expect("analyzed");
-                let lu = sparse_lu::LuRef::new_unchecked(symbolic, numeric);
+                let lu = sparse_lu::LuRef::new_unchecked(symbolic, &*numeric);
                 let n = rhs.len();
                 let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
                 lu.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(mem));
@@ -618,19 +707,44 @@ mod tests {
             v[p.slot_pos[s.0 as usize]] += x;
         }
         let x_true: Vec<f64> = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
-        let mut rhs = vec![0.0; n];
-        for (j, xj) in x_true.iter().enumerate() {
-            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                rhs[p.row_idx[k]] += v[k] * xj;
+        let rhs_of = |v: &[f64]| {
+            let mut rhs = vec![0.0; n];
+            for (j, xj) in x_true.iter().enumerate() {
+                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                    rhs[p.row_idx[k]] += v[k] * xj;
+                }
             }
-        }
+            rhs
+        };
         let mut lu = SparseLu::default();
         lu.analyze(&p).unwrap();
         lu.factor(&p, &v).unwrap();
         lu.factor(&p, &v).unwrap(); // the refactorisation path too
-        lu.solve(&mut rhs);
-        for k in 0..n {
-            assert!((rhs[k] - x_true[k]).abs() < 1e-10, "{k}: {} vs {}", rhs[k], x_true[k]);
+                                    // Round-off of a well-conditioned system of this size: 1e-10.
+        let solve_and_check = |lu: &mut SparseLu, v: &[f64], what: &str| {
+            let mut rhs = rhs_of(v);
+            lu.solve(&mut rhs);
+            for k in 0..n {
+                assert!(
+                    (rhs[k] - x_true[k]).abs() < 1e-10,
+                    "{what}, {k}: {} vs {}",
+                    rhs[k],
+                    x_true[k]
+                );
+            }
+        };
+        // The first solve of a factorisation runs over faer's arrays, the
+        // later ones over the compact copy.
+        for what in ["first solve", "second solve (the copy made)", "third solve"] {
+            solve_and_check(&mut lu, &v, what);
+        }
+        // New values: the copy of the old factors must not be used.
+        for (k, x) in v.iter_mut().enumerate() {
+            *x *= 1.0 + 0.01 * (k % 5) as f64;
+        }
+        lu.factor(&p, &v).unwrap();
+        for what in ["first solve after refactoring", "second solve after refactoring"] {
+            solve_and_check(&mut lu, &v, what);
         }
     }
 
