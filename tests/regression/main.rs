@@ -1,5 +1,6 @@
 //! Regression tests, one module per thing they guard.
 
+mod dense_solver_through_event_steps;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;

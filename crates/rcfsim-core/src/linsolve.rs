@@ -100,6 +100,10 @@ pub struct SparseLu {
     simplicial_mem: Option<MemBuffer>,
     solve_mem: Option<MemBuffer>,
     work: Vec<f64>,
+    /// Row scales of the last factorisation ([`row_scales`]) and the
+    /// scaled values it factored.
+    row_scale: Vec<f64>,
+    scaled: Vec<f64>,
     factored: bool,
 }
 
@@ -114,6 +118,8 @@ impl Default for SparseLu {
             simplicial_mem: None,
             solve_mem: None,
             work: Vec::new(),
+            row_scale: Vec::new(),
+            scaled: Vec::new(),
             factored: false,
         }
     }
@@ -139,6 +145,43 @@ fn singular(col_fwd: &[usize], e: LuError) -> FactorError {
     }
 }
 
+/// Row equilibration by powers of two, as KLU scales rows before it
+/// factors: every row of `A` divided by (the power of two nearest) its
+/// largest magnitude, so that partial pivoting compares entries of
+/// comparable rows. Without it a row made huge by its own physics (a
+/// battery's charge balance `Q·a₀·soc + i = …` after a 1 ns event step has
+/// a diagonal of 1e14 and a unit entry for the current) offers its unit
+/// entry as the current's pivot, and the current comes out of a
+/// cancellation of 1e14-sized terms: a Newton iteration that chatters by
+/// its last bits. Powers of two scale exactly, so the scaled system has the
+/// same solution to the last bit of its factors.
+fn row_scales(p: &Pattern, values: &[f64], scale: &mut [f64], scaled: &mut [f64]) {
+    scale.fill(0.0);
+    for (&r, &v) in p.row_idx[..p.nnz()].iter().zip(&values[..p.nnz()]) {
+        scale[r] = f64::max(scale[r], v.abs());
+    }
+    for s in scale.iter_mut() {
+        *s = inverse_power_of_two(*s);
+    }
+    for (k, (&r, &v)) in p.row_idx[..p.nnz()].iter().zip(&values[..p.nnz()]).enumerate() {
+        scaled[k] = v * scale[r];
+    }
+}
+
+/// `2^-e` for the binary exponent `e` of `m` (1 for a zero, subnormal,
+/// infinite or NaN `m`: such a row is left as it is, and the factorisation
+/// or the non-finite check of the solution reports it).
+fn inverse_power_of_two(m: f64) -> f64 {
+    let e = ((m.to_bits() >> 52) & 0x7ff) as i64;
+    if e == 0 || e == 0x7ff {
+        return 1.0;
+    }
+    // m = 1.f·2^(e−1023); 2^(1023−e) is normal for every normal m but the
+    // largest exponents, where it would be subnormal: clamp.
+    let inv = (2 * 1023 - e).clamp(1, 0x7fe) as u64;
+    f64::from_bits(inv << 52)
+}
+
 /// faer's simplicial factors `P·A·Q = L·U` with what rcfsim's triangular
 /// solves need beside them: the column order's inverse, U's pivots as
 /// reciprocals (the back substitution is a serial chain, and a
@@ -156,6 +199,8 @@ struct SimplicialFactors {
     row_inv: Vec<usize>,
     col_inv: Vec<usize>,
     inv_diag: Vec<f64>,
+    /// The row scales in pivot order: `w[k] = b[row_fwd[k]]·scale_fwd[k]`.
+    scale_fwd: Vec<f64>,
     /// The size the checks passed for; 0 until they did.
     checked_n: usize,
     /// A compact copy of the factors for repeated solves, and how many
@@ -193,18 +238,21 @@ impl SimplicialFactors {
             row_inv: vec![0; n],
             col_inv: col_inv.to_vec(),
             inv_diag: vec![0.0; n],
+            scale_fwd: vec![1.0; n],
             checked_n: 0,
             compact: Compact::default(),
             solves: 0,
         }
     }
 
-    /// Factor `a` in the column order `perm` (whose inverse `new` was
-    /// given). `Ok(false)` when the factors' layout is not the one the
-    /// solve relies on (the caller then uses faer's solve).
+    /// Factor `a` (rows already scaled by `row_scale`) in the column order
+    /// `perm` (whose inverse `new` was given). `Ok(false)` when the
+    /// factors' layout is not the one the solve relies on (the caller then
+    /// uses faer's solve).
     fn factor(
         &mut self,
         a: SparseColMatRef<'_, usize, f64>,
+        row_scale: &[f64],
         perm: faer::perm::PermRef<'_, usize>,
         mem: &mut MemBuffer,
     ) -> Result<bool, FactorError> {
@@ -235,7 +283,9 @@ impl SimplicialFactors {
             && uv.len() >= up[n]
             && self.row_fwd.len() == n
             && self.col_inv.len() == n
-            && self.inv_diag.len() == n;
+            && self.inv_diag.len() == n
+            && self.scale_fwd.len() == n
+            && row_scale.len() == n;
         let layout =
             sizes && (0..n).all(|j| lp[j] < lp[j + 1] && li[lp[j]] == j && up[j] < up[j + 1] && ui[up[j + 1] - 1] == j);
         let below_n = |v: &[usize]| v.iter().copied().max().is_none_or(|m| m < n);
@@ -246,6 +296,9 @@ impl SimplicialFactors {
         if ok {
             for (j, d) in self.inv_diag.iter_mut().enumerate() {
                 *d = 1.0 / uv[up[j + 1] - 1];
+            }
+            for (s, &r) in self.scale_fwd.iter_mut().zip(&self.row_fwd) {
+                *s = row_scale[r];
             }
             self.checked_n = n;
         }
@@ -260,7 +313,7 @@ impl SimplicialFactors {
         }
         self.solves = self.solves.saturating_add(1);
         if self.compact.n > 0 {
-            self.compact.solve(&self.inv_diag, w, b);
+            self.compact.solve(&self.inv_diag, &self.scale_fwd, w, b);
         } else {
             self.solve_in_place(w, b);
         }
@@ -312,13 +365,13 @@ impl SimplicialFactors {
         // and U have n + 1 column pointers bounding their index and value
         // arrays, that every column of L starts with its diagonal and every
         // column of U ends with its pivot, and that every index in them,
-        // in row_fwd and in col_inv is below n; inv_diag has n entries and
-        // b and w at least n.
+        // in row_fwd and in col_inv is below n; inv_diag and scale_fwd have
+        // n entries and b and w at least n.
         unsafe {
-            let (rf, ci) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr());
+            let (rf, ci, sf) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr(), self.scale_fwd.as_ptr());
             let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
             for k in 0..n {
-                *wp.add(k) = *bp.add(*rf.add(k));
+                *wp.add(k) = *bp.add(*rf.add(k)) * *sf.add(k);
             }
             let (lp, li, lv) = (l.col_ptr().as_ptr(), l.row_idx().as_ptr(), l.val().as_ptr());
             for j in 0..n {
@@ -352,22 +405,22 @@ impl SimplicialFactors {
 impl Compact {
     /// The same substitution as [`SimplicialFactors::solve_in_place`] over
     /// the copy; `inv_diag` comes from the factors it was copied from.
-    fn solve(&self, inv_diag: &[f64], w: &mut [f64], b: &mut [f64]) {
+    fn solve(&self, inv_diag: &[f64], scale_fwd: &[f64], w: &mut [f64], b: &mut [f64]) {
         let n = self.n;
         assert!(
-            b.len() == n && w.len() >= n && inv_diag.len() == n,
+            b.len() == n && w.len() >= n && inv_diag.len() == n && scale_fwd.len() == n,
             "solve: a copy of the right-hand side's size"
         );
         // SAFETY: `make_compact` copied factors that `factor` had checked
         // (every index below n, n < u32::MAX, so the narrowing is exact),
         // building l_ptr and u_ptr by pushing the index arrays' lengths:
         // n + 1 entries rising to those lengths, the value arrays as long;
-        // inv_diag, b and w hold n or more.
+        // inv_diag, scale_fwd, b and w hold n or more.
         unsafe {
-            let (rf, ci) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr());
+            let (rf, ci, sf) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr(), scale_fwd.as_ptr());
             let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
             for k in 0..n {
-                *wp.add(k) = *bp.add(*rf.add(k) as usize);
+                *wp.add(k) = *bp.add(*rf.add(k) as usize) * *sf.add(k);
             }
             let (lp, li, lv) = (self.l_ptr.as_ptr(), self.l_idx.as_ptr(), self.l_val.as_ptr());
             for j in 0..n {
@@ -428,6 +481,8 @@ impl LinearSolver for SparseLu {
         self.simplicial_mem = Some(MemBuffer::try_new(simp).map_err(|_| FactorError::Backend)?);
         self.solve_mem = Some(MemBuffer::try_new(sreq).map_err(|_| FactorError::Backend)?);
         self.work = vec![0.0; p.n];
+        self.row_scale = vec![1.0; p.n];
+        self.scaled = vec![0.0; p.nnz()];
         let fwd = crate::ordering::nested_dissection(p);
         let mut inv = vec![0; p.n];
         for (k, &v) in fwd.iter().enumerate() {
@@ -444,7 +499,9 @@ impl LinearSolver for SparseLu {
     fn factor(&mut self, p: &Pattern, values: &[f64]) -> Result<(), FactorError> {
         let symbolic = self.symbolic.as_ref().expect("analyze before factor");
         let sym = SymbolicSparseColMatRef::new_checked(p.n, p.n, &p.col_ptr, None, &p.row_idx);
-        let a = SparseColMatRef::new(sym, &values[..p.nnz()]);
+        row_scales(p, values, &mut self.row_scale, &mut self.scaled);
+        let a = SparseColMatRef::new(sym, &self.scaled[..]);
+        let row_scale = &self.row_scale[..];
         self.factored = false;
         if matches!(self.numeric, Numeric::Undecided) {
             // Simplicial factors in both orders; the shallower nested
@@ -459,7 +516,7 @@ impl LinearSolver for SparseLu {
                 };
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
                 let mut f = SimplicialFactors::new(p.n, ci);
-                let ok = f.factor(a, perm, mem)?;
+                let ok = f.factor(a, row_scale, perm, mem)?;
                 let lu = &f.lu;
                 let nnz = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
                 let cost = solve_cost(lu);
@@ -499,7 +556,7 @@ impl LinearSolver for SparseLu {
                     symbolic.col_perm().arrays()
                 };
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
-                if !f.factor(a, perm, mem)? {
+                if !f.factor(a, row_scale, perm, mem)? {
                     // Pivoting may reorder nothing that matters here, but
                     // if the layout ever differs, use faer's solve path.
                     self.numeric = Numeric::Undecided;
@@ -526,6 +583,9 @@ impl LinearSolver for SparseLu {
             Numeric::Faer(numeric) => {
                 let mem = self.solve_mem.as_mut().expect("analyzed");
                 let lu = sparse_lu::LuRef::new_unchecked(symbolic, &*numeric);
+                for (b, s) in rhs.iter_mut().zip(&self.row_scale) {
+                    *b *= s;
+                }
                 let n = rhs.len();
                 let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
                 lu.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(mem));
@@ -542,6 +602,9 @@ impl LinearSolver for SparseLu {
 /// Dense LU with partial pivoting (faer), for small systems.
 pub struct DenseLu {
     lu: Mat<f64>,
+    /// Row scales ([`row_scales`]) and the scaled values.
+    row_scale: Vec<f64>,
+    scaled: Vec<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     factor_mem: Option<MemBuffer>,
@@ -553,6 +616,8 @@ impl Default for DenseLu {
     fn default() -> Self {
         DenseLu {
             lu: Mat::zeros(0, 0),
+            row_scale: Vec::new(),
+            scaled: Vec::new(),
             perm: Vec::new(),
             perm_inv: Vec::new(),
             factor_mem: None,
@@ -566,6 +631,8 @@ impl LinearSolver for DenseLu {
     fn analyze(&mut self, p: &Pattern) -> Result<(), FactorError> {
         let n = p.n;
         self.lu = Mat::zeros(n, n);
+        self.row_scale = vec![1.0; n];
+        self.scaled = vec![0.0; p.nnz()];
         self.perm = vec![0; n];
         self.perm_inv = vec![0; n];
         let freq: StackReq = dense_lu::factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default());
@@ -578,9 +645,10 @@ impl LinearSolver for DenseLu {
     fn factor(&mut self, p: &Pattern, values: &[f64]) -> Result<(), FactorError> {
         let n = p.n;
         self.lu.fill(0.0);
+        row_scales(p, values, &mut self.row_scale, &mut self.scaled);
         for j in 0..n {
             let (a, b) = (p.col_ptr[j], p.col_ptr[j + 1]);
-            for (&r, &v) in p.row_idx[a..b].iter().zip(&values[a..b]) {
+            for (&r, &v) in p.row_idx[a..b].iter().zip(&self.scaled[a..b]) {
                 self.lu[(r, j)] = v;
             }
         }
@@ -612,6 +680,9 @@ impl LinearSolver for DenseLu {
     fn solve(&mut self, rhs: &mut [f64]) {
         assert!(self.factored, "solve after a successful factor");
         let n = rhs.len();
+        for (b, s) in rhs.iter_mut().zip(&self.row_scale) {
+            *b *= s;
+        }
         let mem = self.solve_mem.as_mut().expect("analyzed");
         let perm = faer::perm::PermRef::new_checked(&self.perm, &self.perm_inv, n);
         let x = MatMut::from_column_major_slice_mut(rhs, n, 1);
@@ -752,6 +823,80 @@ mod tests {
     fn sparse_and_dense_solve_a_nonsymmetric_system() {
         check(Box::new(SparseLu::default()));
         check(Box::new(DenseLu::default()));
+    }
+
+    /// A row made huge by its own physics (a charge balance after a 1 ns
+    /// step: `1e14·soc + 2·i`) must not become the current's pivot: the
+    /// current would come out of a cancellation of 1e14-sized terms (the
+    /// dense LU without scaling gets v wrong by 1e-6 relative here).
+    /// Row equilibration keeps every unknown to round-off (bound 1e-12
+    /// relative, a few thousand ulps).
+    #[test]
+    fn row_scales_are_exact_powers_of_two() {
+        for m in [1.0, 3.0, 0.75, 1e14, 7.3e-200, f64::MAX, f64::MIN_POSITIVE] {
+            let s = inverse_power_of_two(m);
+            let x = m * s;
+            assert!(
+                s.is_normal() && (0.5..4.0).contains(&x),
+                "{m:e}: scale {s:e}, scaled {x:e}"
+            );
+            assert_eq!(
+                s.to_bits() & ((1u64 << 52) - 1),
+                0,
+                "{m:e}: {s:e} is not a power of two"
+            );
+        }
+        for m in [0.0, 1e-310, f64::INFINITY, f64::NAN] {
+            assert_eq!(inverse_power_of_two(m), 1.0, "{m:e}");
+        }
+    }
+
+    #[test]
+    fn badly_scaled_rows_do_not_pick_the_pivots() {
+        // Unknowns: 0 = current i, 1 = soc, 2 = voltage v.
+        let rows: [[f64; 3]; 3] = [
+            [2.0, 1e14, 0.0],  // charge balance
+            [0.1, 0.0, 1.0],   // voltage row: v + R·i
+            [-1.0, 0.0, 1e-3], // node: −i + G·v
+        ];
+        let mut b = PatternBuilder::default();
+        let mut entries = vec![];
+        for (r, row) in rows.iter().enumerate() {
+            for (c, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    entries.push((b.reserve(Unknown(r as u32), Unknown(c as u32)), v));
+                }
+            }
+        }
+        let p = b.build(3);
+        let mut v = vec![0.0; p.nnz() + 1];
+        for (s, x) in entries {
+            v[p.slot_pos[s.0 as usize]] += x;
+        }
+        let x_true = [3.0, 0.65, 400.0];
+        let rhs: Vec<f64> = rows
+            .iter()
+            .map(|row| row.iter().zip(&x_true).map(|(a, x)| a * x).sum())
+            .collect();
+        for mut s in [
+            Box::new(DenseLu::default()) as Box<dyn LinearSolver>,
+            Box::new(SparseLu::default()),
+        ] {
+            s.analyze(&p).unwrap();
+            s.factor(&p, &v).unwrap();
+            let mut x = rhs.clone();
+            s.solve(&mut x);
+            for k in 0..3 {
+                let rel = (x[k] - x_true[k]).abs() / x_true[k].abs();
+                assert!(
+                    rel < 1e-12,
+                    "{}: unknown {k} = {} (exact {}), relative error {rel:e}",
+                    s.name(),
+                    x[k],
+                    x_true[k]
+                );
+            }
+        }
     }
 
     #[test]
