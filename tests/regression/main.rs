@@ -5,3 +5,4 @@ mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;
 mod thermal_sources_outside_energy_ledger;
+mod uic_start_is_consistent;

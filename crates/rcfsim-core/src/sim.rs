@@ -950,7 +950,7 @@ impl Simulator {
     // ------------------------------------------------------------------
     // Transient
 
-    fn initial_state(&mut self, uic: bool) -> Result<(), SimError> {
+    fn initial_state(&mut self, uic: bool, h_nom: f64) -> Result<(), SimError> {
         if uic {
             self.initial_guess();
             for &(u, v) in &self.node_ic {
@@ -973,7 +973,38 @@ impl Simulator {
         self.times = [0.0; 4];
         self.depth = 1;
         self.factor_key = None;
+        if uic {
+            self.consistent_uic_start(h_nom);
+        }
         Ok(())
+    }
+
+    /// Under UIC the states start where the user put them (a capacitor's
+    /// `ic=`, an inductor's current, `.ic` node values), but the unknowns
+    /// that merely follow from them — the voltage of a node that only a
+    /// capacitor with `ic=` defines, a source's current — are still the
+    /// zeros Newton starts from. The `t = 0` row, the energy ledger's
+    /// starting point and the first step's previous solution should show
+    /// the circuit as it stands at `0⁺`: so solve one backward-Euler step of
+    /// a vanishing length (10⁻⁹ of the step, i.e. the states held at their
+    /// initial values, the algebraic unknowns consistent with them), keep
+    /// its solution as the unknowns at t = 0 and throw its states away.
+    /// If that Newton fails, the zeros stay (as before, and as ngspice).
+    fn consistent_uic_start(&mut self, h_nom: f64) {
+        let h = 1e-9 * h_nom;
+        let coeffs = Coeffs::new(Method::BackwardEuler, 1, h, h);
+        let saved = self.x.clone();
+        let stats = self.stats.clone();
+        let itl = self.opts.itl_tran;
+        match self.newton(Mode::Tran, coeffs, h, 0.0, itl, 1.0, 0.0) {
+            Ok(_) => {}
+            Err(_) => self.x.copy_from_slice(&saved),
+        }
+        // The states of the trial step are not the initial ones.
+        self.store.seed_present();
+        self.x_prev.copy_from_slice(&self.x);
+        self.factor_key = None;
+        self.stats = stats;
     }
 
     fn next_breakpoint(&self, t: f64) -> f64 {
@@ -1175,7 +1206,7 @@ impl Simulator {
                 return bad("TMAX must be positive");
             }
         }
-        self.initial_state(spec.uic)?;
+        self.initial_state(spec.uic, spec.max_step.map_or(spec.step, |m| m.min(spec.step)))?;
         if self.opts.energy {
             let v = self.view();
             let components: Vec<ComponentEnergy> = self
