@@ -76,9 +76,9 @@ enum Numeric {
     /// Not yet decided (before the first factorisation).
     Undecided,
     /// faer's simplicial factors, solved by rcfsim's substitution.
-    Simplicial(SimplicialFactors),
+    Simplicial(Box<SimplicialFactors>),
     /// faer's own numeric LU (supernodal or simplicial as it chooses).
-    Faer(NumericLu<usize, f64>),
+    Faer(Box<NumericLu<usize, f64>>),
 }
 
 /// faer's sparse LU with partial pivoting and a COLAMD column ordering.
@@ -207,7 +207,40 @@ struct SimplicialFactors {
     /// solves the present factors have served.
     compact: Compact,
     solves: u32,
+    /// How to refactor new values in the pivot order of the last full
+    /// factorisation, into `compact` (see [`RefactorPlan`]).
+    plan: RefactorPlan,
+    /// Factorisations done by faer (with pivoting) and in fixed order.
+    full_factorisations: u64,
+    fixed_order_factorisations: u64,
 }
+
+/// A numeric refactorisation in a fixed pivot order, as KLU's
+/// `klu_refactor`: the structure of L and U and the row and column orders
+/// come from the last full factorisation (faer's, with partial pivoting);
+/// new values are factored column by column (left-looking, Gilbert–Peierls
+/// without the symbolic step) straight into the compact arrays. A system
+/// that refactors every Newton iteration (every nonlinear circuit: the
+/// bus, 32 unknowns) spends most of faer's factorisation time in its
+/// per-call bookkeeping; this loop has none. Each pivot is checked as
+/// threshold partial pivoting would (at least 1e-3 of the largest entry
+/// below it, KLU's default tolerance); when one fails, or is zero, the
+/// full factorisation with pivoting is done instead and the plan rebuilt.
+#[derive(Default)]
+struct RefactorPlan {
+    /// Built for the present structure.
+    valid: bool,
+    /// Per pivot column, the entries of A: permuted row and position in
+    /// the value array.
+    a_ptr: Vec<u32>,
+    a_row: Vec<u32>,
+    a_pos: Vec<u32>,
+    /// Dense work column, zero outside a column's elimination.
+    x: Vec<f64>,
+}
+
+/// Relative pivot tolerance of the fixed-order refactorisation.
+const REFACTOR_PIVOT_TOL: f64 = 1e-3;
 
 /// The checked factors copied into a compact layout: `u32` indices, L's
 /// unit diagonal and U's pivots taken out, so a solve streams 12 bytes per
@@ -242,6 +275,9 @@ impl SimplicialFactors {
             checked_n: 0,
             compact: Compact::default(),
             solves: 0,
+            plan: RefactorPlan::default(),
+            full_factorisations: 0,
+            fixed_order_factorisations: 0,
         }
     }
 
@@ -256,8 +292,29 @@ impl SimplicialFactors {
         perm: faer::perm::PermRef<'_, usize>,
         mem: &mut MemBuffer,
     ) -> Result<bool, FactorError> {
+        if self.checked_n > 0 {
+            // A refactorisation: in the pivot order of the last full one
+            // when its pivots still hold.
+            if !self.plan.valid {
+                if self.compact.n == 0 {
+                    self.make_compact();
+                }
+                self.build_plan(a, perm);
+            }
+            if self.plan.valid && self.refactor_in_order(a.val()) {
+                // The rows were scaled afresh for these values.
+                for (s, &r) in self.scale_fwd.iter_mut().zip(&self.row_fwd) {
+                    *s = row_scale[r];
+                }
+                self.solves = 0;
+                self.fixed_order_factorisations += 1;
+                return Ok(true);
+            }
+        }
+        self.full_factorisations += 1;
         self.checked_n = 0;
         self.compact.n = 0;
+        self.plan.valid = false;
         self.solves = 0;
         let r = simplicial::factorize_simplicial_numeric_lu(
             &mut self.row_fwd,
@@ -346,11 +403,130 @@ impl SimplicialFactors {
             c.l_idx.extend(li[la..lb].iter().map(|&i| i as u32));
             c.l_val.extend_from_slice(&lv[la..lb]);
             c.l_ptr.push(c.l_idx.len() as u32);
+            let start = c.u_idx.len();
             c.u_idx.extend(ui[ua..ub].iter().map(|&i| i as u32));
             c.u_val.extend_from_slice(&uv[ua..ub]);
+            // Rows ascending: the order in which the fixed-order
+            // refactorisation eliminates (columns are short: insertion).
+            let (idx, val) = (&mut c.u_idx[start..], &mut c.u_val[start..]);
+            for a in 1..idx.len() {
+                let mut b = a;
+                while b > 0 && idx[b - 1] > idx[b] {
+                    idx.swap(b - 1, b);
+                    val.swap(b - 1, b);
+                    b -= 1;
+                }
+            }
             c.u_ptr.push(c.u_idx.len() as u32);
         }
         c.n = n;
+    }
+
+    /// Map A's entries to their pivot columns and permuted rows, and check
+    /// that the factors' structure holds each of them and is closed under
+    /// the elimination (it is, unless the factorisation dropped a
+    /// structural entry; then there is no plan and every factorisation is
+    /// a full one).
+    fn build_plan(&mut self, a: SparseColMatRef<'_, usize, f64>, perm: faer::perm::PermRef<'_, usize>) {
+        let n = self.checked_n;
+        let c = &self.compact;
+        let pl = &mut self.plan;
+        pl.valid = false;
+        let (ap, ai) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let cf = perm.arrays().0;
+        if c.n != n || ap.len() != n + 1 || cf.len() != n || self.row_inv.len() != n {
+            return;
+        }
+        if (0..n).any(|r| self.row_inv[r] >= n || self.row_fwd[self.row_inv[r]] != r) {
+            return;
+        }
+        pl.a_ptr.clear();
+        pl.a_row.clear();
+        pl.a_pos.clear();
+        pl.x.clear();
+        pl.x.resize(n, 0.0);
+        pl.a_ptr.push(0);
+        // x as a marker of column j's structure (U rows, j, L rows).
+        for (j, &col) in cf.iter().enumerate() {
+            let (ua, ub) = (c.u_ptr[j] as usize, c.u_ptr[j + 1] as usize);
+            let (la, lb) = (c.l_ptr[j] as usize, c.l_ptr[j + 1] as usize);
+            for &k in c.u_idx[ua..ub].iter().chain(&c.l_idx[la..lb]) {
+                pl.x[k as usize] = 1.0;
+            }
+            pl.x[j] = 1.0;
+            let mut held = true;
+            for (p, &orig) in ai.iter().enumerate().take(ap[col + 1]).skip(ap[col]) {
+                let r = self.row_inv[orig];
+                held &= pl.x[r] != 0.0;
+                pl.a_row.push(r as u32);
+                pl.a_pos.push(p as u32);
+            }
+            // The elimination only writes inside the structure: every row
+            // of an L column that updates column j is one of column j's.
+            for &k in &c.u_idx[ua..ub] {
+                let (ka, kb) = (c.l_ptr[k as usize] as usize, c.l_ptr[k as usize + 1] as usize);
+                held &= c.l_idx[ka..kb].iter().all(|&i| pl.x[i as usize] != 0.0);
+            }
+            for &k in c.u_idx[ua..ub].iter().chain(&c.l_idx[la..lb]) {
+                pl.x[k as usize] = 0.0;
+            }
+            pl.x[j] = 0.0;
+            if !held {
+                return;
+            }
+            pl.a_ptr.push(pl.a_row.len() as u32);
+        }
+        pl.valid = true;
+    }
+
+    /// Factor `values` (A's, scaled) in the plan's pivot order into the
+    /// compact arrays. False, leaving the factors unusable, when a pivot
+    /// fails the threshold test.
+    fn refactor_in_order(&mut self, values: &[f64]) -> bool {
+        let n = self.checked_n;
+        let (c, pl) = (&mut self.compact, &mut self.plan);
+        c.n = 0;
+        let x = &mut pl.x[..];
+        for j in 0..n {
+            for q in pl.a_ptr[j] as usize..pl.a_ptr[j + 1] as usize {
+                x[pl.a_row[q] as usize] = values[pl.a_pos[q] as usize];
+            }
+            // U(k, j) for k ascending, each final when its turn comes.
+            let (ua, ub) = (c.u_ptr[j] as usize, c.u_ptr[j + 1] as usize);
+            for q in ua..ub {
+                let k = c.u_idx[q] as usize;
+                let ukj = x[k];
+                c.u_val[q] = ukj;
+                x[k] = 0.0;
+                if ukj != 0.0 {
+                    for r in c.l_ptr[k] as usize..c.l_ptr[k + 1] as usize {
+                        x[c.l_idx[r] as usize] -= c.l_val[r] * ukj;
+                    }
+                }
+            }
+            let pivot = x[j];
+            x[j] = 0.0;
+            let (la, lb) = (c.l_ptr[j] as usize, c.l_ptr[j + 1] as usize);
+            let below = c.l_idx[la..lb].iter().fold(0.0f64, |m, &i| m.max(x[i as usize].abs()));
+            let ok = pivot.is_finite() && pivot != 0.0 && pivot.abs() >= REFACTOR_PIVOT_TOL * below;
+            let inv = 1.0 / pivot;
+            for r in la..lb {
+                let i = c.l_idx[r] as usize;
+                c.l_val[r] = x[i] * inv;
+                x[i] = 0.0;
+            }
+            if !ok {
+                // The work column is clean again (every structural row was
+                // zeroed); the caller factors with pivoting.
+                for v in x[j + 1..].iter_mut() {
+                    *v = 0.0;
+                }
+                return false;
+            }
+            self.inv_diag[j] = inv;
+        }
+        c.n = n;
+        true
     }
 
     /// The solve over faer's arrays.
@@ -515,7 +691,7 @@ impl LinearSolver for SparseLu {
                     symbolic.col_perm().arrays()
                 };
                 let perm = faer::perm::PermRef::new_checked(cf, ci, p.n);
-                let mut f = SimplicialFactors::new(p.n, ci);
+                let mut f = Box::new(SimplicialFactors::new(p.n, ci));
                 let ok = f.factor(a, row_scale, perm, mem)?;
                 let lu = &f.lu;
                 let nnz = (lu.l_factor_unsorted().compute_nnz() + lu.u_factor_unsorted().compute_nnz()) as f64;
@@ -543,7 +719,7 @@ impl LinearSolver for SparseLu {
                 }
                 _ => {
                     self.use_nd = false;
-                    self.numeric = Numeric::Faer(NumericLu::new());
+                    self.numeric = Numeric::Faer(Box::new(NumericLu::new()));
                 }
             }
         }
@@ -897,6 +1073,93 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The fixed-order refactorisation: new values whose row scales
+    /// change (factors across powers of two) are refactored without
+    /// pivoting and solve exactly; values that make a fixed pivot tiny
+    /// (below 1e-3 of the entry beneath it) are refactored with pivoting
+    /// instead, and solve exactly too. Bound 1e-10: round-off of these
+    /// well-conditioned systems.
+    #[test]
+    fn refactoring_in_fixed_order_and_falling_back_to_pivoting() {
+        let (w, h) = (9, 7);
+        let n = w * h;
+        let id = |i: usize, j: usize| Unknown((i * h + j) as u32);
+        let mut b = PatternBuilder::default();
+        let mut entries = vec![];
+        for i in 0..w {
+            for j in 0..h {
+                entries.push((b.reserve(id(i, j), id(i, j)), 4.5 + (i % 3) as f64));
+                if i + 1 < w {
+                    entries.push((b.reserve(id(i, j), id(i + 1, j)), -1.0));
+                    entries.push((b.reserve(id(i + 1, j), id(i, j)), -1.2));
+                }
+                if j + 1 < h {
+                    entries.push((b.reserve(id(i, j), id(i, j + 1)), -0.9));
+                    entries.push((b.reserve(id(i, j + 1), id(i, j)), -1.1));
+                }
+            }
+        }
+        let p = b.build(n);
+        let mut v = vec![0.0; p.nnz() + 1];
+        for (s, x) in &entries {
+            v[p.slot_pos[s.0 as usize]] += x;
+        }
+        let x_true: Vec<f64> = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        let check = |lu: &mut SparseLu, v: &[f64], what: &str| {
+            let mut rhs = vec![0.0; n];
+            for (j, xj) in x_true.iter().enumerate() {
+                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                    rhs[p.row_idx[k]] += v[k] * xj;
+                }
+            }
+            lu.solve(&mut rhs);
+            for k in 0..n {
+                assert!(
+                    (rhs[k] - x_true[k]).abs() < 1e-10,
+                    "{what}, {k}: {} vs {}",
+                    rhs[k],
+                    x_true[k]
+                );
+            }
+        };
+        let counts = |lu: &SparseLu| match &lu.numeric {
+            Numeric::Simplicial(f) => (f.full_factorisations, f.fixed_order_factorisations),
+            _ => panic!("the grid keeps simplicial factors"),
+        };
+        let mut lu = SparseLu::default();
+        lu.analyze(&p).unwrap();
+        lu.factor(&p, &v).unwrap();
+        check(&mut lu, &v, "first factorisation");
+        let start = counts(&lu);
+        // Rows scaled by factors that move their largest entry across
+        // powers of two.
+        for (k, &r) in p.row_idx.iter().enumerate() {
+            v[k] *= [0.1, 3.0, 7.7, 1.0, 0.4][r % 5];
+        }
+        for round in 0..3 {
+            lu.factor(&p, &v).unwrap();
+            check(&mut lu, &v, &format!("fixed-order refactorisation {round}"));
+            check(&mut lu, &v, &format!("second solve after refactorisation {round}"));
+        }
+        assert_eq!(
+            counts(&lu),
+            (start.0, start.1 + 3),
+            "three refactorisations in fixed order"
+        );
+        // A tiny diagonal where the order put a pivot: pivoting again.
+        let d = p.slot_pos[entries[0].0 .0 as usize];
+        v[d] = 1e-9;
+        lu.factor(&p, &v).unwrap();
+        check(&mut lu, &v, "refactorisation with pivoting");
+        let after = counts(&lu);
+        assert_eq!(after.0, start.0 + 1, "the tiny pivot sent it back to pivoting");
+        // And then the new order serves refactorisations again.
+        v[d] = 2e-9;
+        lu.factor(&p, &v).unwrap();
+        check(&mut lu, &v, "fixed order after the new pivoting");
+        assert_eq!(counts(&lu), (after.0, after.1 + 1));
     }
 
     #[test]
