@@ -1,5 +1,6 @@
 //! The hot loop allocates nothing: a counting global allocator watches
-//! 1,000 fixed steps of an RC ladder after warm-up.
+//! 1,000 fixed steps of an RC ladder after warm-up, factored once and
+//! refactored every step.
 
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
@@ -53,6 +54,10 @@ impl Sink for Probe {
 }
 
 fn ladder(n: usize, method: Method, solver: SolverKind) -> Simulator {
+    ladder_with(n, method, solver, false)
+}
+
+fn ladder_with(n: usize, method: Method, solver: SolverKind, always_refactor: bool) -> Simulator {
     let mut c = Circuit::new();
     let w = Waveform::Sin {
         vo: 0.0,
@@ -73,6 +78,7 @@ fn ladder(n: usize, method: Method, solver: SolverKind) -> Simulator {
     c.build(Options {
         method,
         solver,
+        always_refactor,
         ..Options::default()
     })
     .unwrap()
@@ -104,5 +110,34 @@ fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
             // step and once for the method, then only solves.
             assert!(sim.stats().factorizations <= 3, "{:?}", sim.stats());
         }
+    }
+    thousand_refactored_steps_after_warm_up_allocate_nothing();
+}
+
+/// The refactoring path (every nonlinear circuit takes it every Newton
+/// iteration): with a numeric factorisation forced every step, the
+/// fixed-order refactorisation and its solves allocate nothing either.
+/// (Called from the test above: the counter is global, and a test running
+/// beside it on another thread would be counted too.)
+fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
+    for solver in [SolverKind::Sparse, SolverKind::Dense] {
+        let n = if solver == SolverKind::Dense { 10 } else { 500 };
+        let mut sim = ladder_with(n, Method::Gear2, solver, true);
+        let cols = vec![sim.column(&format!("v(n{n})")).unwrap()];
+        let mut p = Probe {
+            rows: 0,
+            at: [101, 1101],
+            marks: [0; 2],
+            last: 0.0,
+        };
+        sim.tran(&TranSpec::fixed(1e-8, 1.2e-5), &cols, &mut p).unwrap();
+        let allocs = p.marks[1] - p.marks[0];
+        assert!(p.last.is_finite());
+        assert_eq!(allocs, 0, "{solver:?}: the refactoring step loop allocated");
+        assert!(
+            sim.stats().factorizations >= 1200,
+            "refactored every step: {:?}",
+            sim.stats()
+        );
     }
 }
