@@ -123,13 +123,26 @@ fn io_err(e: std::io::Error) -> SimError {
     SimError::Output(e.to_string())
 }
 
-/// Write `v` in the shortest form that reads back as the same `f64`.
+/// Write `v` in the shortest form that reads back as the same `f64`:
+/// plain decimals from 1e-4 to 1e15 (`0.5`, `230`, `0.0001`), exponent
+/// notation outside (`1e-5`, `2.5e16`).
+///
+/// The plain range — nearly every number a run writes — goes through
+/// `ryu`, several times faster than the standard library's `Display` (a
+/// 1 ms bus run writes 7.4 million numbers), with its `.0` on whole numbers
+/// dropped. Both write the shortest digits that round-trip; they differ
+/// only where the value lies exactly halfway between two shortest
+/// candidates (`603303813187461.25`: ryu rounds to even, `.2`, the
+/// standard library up, `.3`), and both read back as the same `f64`. The
+/// test `matches_the_standard_formatting` holds them to that.
 pub fn write_f64(out: &mut impl Write, v: f64) -> std::io::Result<()> {
     let a = v.abs();
-    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+    if !v.is_finite() || (a != 0.0 && !(1e-4..1e15).contains(&a)) {
         write!(out, "{v:e}")
     } else {
-        write!(out, "{v}")
+        let mut buf = ryu::Buffer::new();
+        let s = buf.format_finite(v);
+        out.write_all(s.strip_suffix(".0").unwrap_or(s).as_bytes())
     }
 }
 
@@ -160,5 +173,79 @@ pub(crate) fn eval(p: &Probe, v: &View<'_>, comps: &crate::group::Components) ->
         Probe::Unknown(u) => v.x(u),
         Probe::Difference(a, b) => v.x(a) - v.x(b),
         Probe::Quantity { component, quantity } => comps.get(component).quantity(quantity, v),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_f64;
+
+    fn std_text(v: f64) -> String {
+        let a = v.abs();
+        if a != 0.0 && !(1e-4..1e15).contains(&a) {
+            format!("{v:e}")
+        } else {
+            format!("{v}")
+        }
+    }
+
+    /// The text reads back as the same number and is as short as the
+    /// standard library's, and it is the standard library's digit for digit
+    /// except at exact ties (then the two differ in the last digit, by
+    /// one): edge cases and 200,000 pseudo-random values spread over every
+    /// binary exponent of the plain range and beyond.
+    #[test]
+    fn matches_the_standard_formatting() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            0.1,
+            1e-4,
+            9.999999999999999e-5,
+            1e15,
+            999999999999999.9,
+            230.0,
+            4.999999999949999,
+            1e-5,
+            2.5e16,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            // Exponents 2^-20 .. 2^60, any mantissa, either sign.
+            let e = 1023 - 20 + (x >> 56) % 81;
+            cases.push(f64::from_bits((x & 0x800f_ffff_ffff_ffff) | (e << 52)));
+        }
+        let mut ties = 0;
+        for v in cases {
+            let mut out = Vec::new();
+            write_f64(&mut out, v).unwrap();
+            let (text, want) = (String::from_utf8(out).unwrap(), std_text(v));
+            if !v.is_finite() {
+                assert_eq!(text, want);
+                continue;
+            }
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{text} reads back");
+            if text != want {
+                // A tie: same length, same digits but the last.
+                assert_eq!(text.len(), want.len(), "{text} against {want}");
+                let common = text.bytes().zip(want.bytes()).take_while(|(a, b)| a == b).count();
+                assert_eq!(common, text.len() - 1, "{text} against {want}");
+                ties += 1;
+            }
+        }
+        // Ties need a value with few significant bits beyond the digits:
+        // rare among random mantissas.
+        assert!(ties < 2_000, "{ties} ties");
     }
 }
