@@ -230,6 +230,8 @@ struct SimplicialFactors {
 struct RefactorPlan {
     /// Built for the present structure.
     valid: bool,
+    /// Building it was tried for the present structure.
+    tried: bool,
     /// Per pivot column, the entries of A: permuted row and position in
     /// the value array.
     a_ptr: Vec<u32>,
@@ -295,7 +297,10 @@ impl SimplicialFactors {
         if self.checked_n > 0 {
             // A refactorisation: in the pivot order of the last full one
             // when its pivots still hold.
-            if !self.plan.valid {
+            if !self.plan.valid && !self.plan.tried {
+                // Once per full factorisation: a structure that fails the
+                // plan's checks is not tried again until the next one.
+                self.plan.tried = true;
                 if self.compact.n == 0 {
                     self.make_compact();
                 }
@@ -315,6 +320,7 @@ impl SimplicialFactors {
         self.checked_n = 0;
         self.compact.n = 0;
         self.plan.valid = false;
+        self.plan.tried = false;
         self.solves = 0;
         let r = simplicial::factorize_simplicial_numeric_lu(
             &mut self.row_fwd,
