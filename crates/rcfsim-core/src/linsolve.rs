@@ -1,6 +1,9 @@
 //! The linear solver behind a trait: a sparse LU (faer, supernodal or
 //! simplicial as faer chooses) for real circuits and a dense LU for small
-//! ones.
+//! ones. Both equilibrate the rows by powers of two before they factor
+//! ([`row_scales`]). The simplicial path keeps its factors in a compact
+//! layout for repeated solves and refactors new values in the last pivot
+//! order while the pivots hold (`RefactorPlan`, as KLU's `klu_refactor`).
 //!
 //! Lifecycle: [`LinearSolver::analyze`] once per topology (fill-reducing
 //! ordering and symbolic factorisation), [`LinearSolver::factor`] whenever
@@ -85,10 +88,10 @@ enum Numeric {
 ///
 /// The first factorisation is simplicial; when its fill stays below
 /// [`SIMPLICIAL_FILL_LIMIT`] (ladders, meshes of moderate size) the factors
-/// are kept and solved by a plain forward and backward substitution over
-/// faer's CSC factors, which for such factors is several times faster than
-/// the generic path. Otherwise faer's own numeric LU (supernodal where it
-/// pays) is used from then on.
+/// are kept and solved by a plain forward and backward substitution,
+/// several times faster for such factors than the generic path, and later
+/// factorisations reuse the pivot order while its pivots hold. Otherwise
+/// faer's own numeric LU (supernodal where it pays) is used from then on.
 pub struct SparseLu {
     symbolic: Option<SymbolicLu<usize>>,
     /// A nested-dissection column order (forward, inverse), and whether it
@@ -247,10 +250,12 @@ const REFACTOR_PIVOT_TOL: f64 = 1e-3;
 /// The checked factors copied into a compact layout: `u32` indices, L's
 /// unit diagonal and U's pivots taken out, so a solve streams 12 bytes per
 /// entry instead of 16 (on the 10k ladder 70 µs per step instead of 82).
-/// The copy costs about a tenth of a refactorisation, so it is made only
-/// when one factorisation serves a second solve (a linear circuit at a
-/// fixed step: every step after the first); factors that are redone every
-/// Newton iteration are solved where faer left them.
+/// The copy of faer's factors costs about a tenth of their
+/// factorisation, so it is made only when one of them serves a second
+/// solve (a linear circuit at a fixed step: every step after the first);
+/// a fresh faer factorisation's first solve runs where faer left it.
+/// Refactorisations in the fixed pivot order write into these arrays
+/// directly (every nonlinear circuit from its second factorisation on).
 #[derive(Default)]
 struct Compact {
     /// The size of the copied factors; 0 while there is no valid copy.
