@@ -1,7 +1,7 @@
 //! The linear solver behind a trait: a sparse LU (faer, supernodal or
 //! simplicial as faer chooses) for real circuits and a dense LU for small
 //! ones. Both equilibrate the rows by powers of two before they factor
-//! ([`row_scales`]). The simplicial path keeps its factors in a compact
+//! (`row_scales`). The simplicial path keeps its factors in a compact
 //! layout for repeated solves and refactors new values in the last pivot
 //! order while the pivots hold (`RefactorPlan`, as KLU's `klu_refactor`).
 //!
