@@ -144,7 +144,7 @@ fn bench_dense_vs_sparse(c: &mut Criterion) {
     g.sample_size(20);
     g.measurement_time(Duration::from_secs(2));
     g.warm_up_time(Duration::from_millis(300));
-    for n in [4usize, 8, 16, 24, 32, 64] {
+    for n in [1usize, 2, 4, 8, 16, 24, 32, 64] {
         for (label, kind) in [("dense", SolverKind::Dense), ("sparse", SolverKind::Sparse)] {
             let (mut s, cols) = sim(ladder(n), true, kind);
             g.bench_function(BenchmarkId::new(label, n), |b| {
