@@ -396,6 +396,11 @@ impl SimplicialFactors {
         let (l, u) = (self.lu.l_factor_unsorted(), self.lu.u_factor_unsorted());
         let (lp, li, lv) = (l.col_ptr(), l.row_idx(), l.val());
         let (up, ui, uv) = (u.col_ptr(), u.row_idx(), u.val());
+        if n == 0 || lp[n] >= u32::MAX as usize || up[n] >= u32::MAX as usize {
+            // Offsets that do not fit in u32: no copy, the solves stay on
+            // faer's arrays.
+            return;
+        }
         let narrow = |v: &mut Vec<u32>, from: &[usize]| {
             v.clear();
             v.extend(from.iter().map(|&i| i as u32));
@@ -599,7 +604,8 @@ impl Compact {
             "solve: a copy of the right-hand side's size"
         );
         // SAFETY: `make_compact` copied factors that `factor` had checked
-        // (every index below n, n < u32::MAX, so the narrowing is exact),
+        // (every index below n, n < u32::MAX, and `make_compact` copies only
+        // factors whose offsets fit in u32: the narrowing is exact),
         // building l_ptr and u_ptr by pushing the index arrays' lengths:
         // n + 1 entries rising to those lengths, the value arrays as long;
         // inv_diag, scale_fwd, b and w hold n or more.
