@@ -548,96 +548,148 @@ impl SimplicialFactors {
     /// The solve over faer's arrays.
     fn solve_in_place(&self, w: &mut [f64], b: &mut [f64]) {
         let n = self.checked_n;
-        assert!(
-            b.len() == n && w.len() >= n,
-            "solve: checked factors of the right-hand side's size"
-        );
+        assert!(n > 0, "solve: checked factors");
         let (l, u) = (self.lu.l_factor_unsorted(), self.lu.u_factor_unsorted());
+        let t = Triangles {
+            n,
+            row_fwd: &self.row_fwd,
+            col_inv: &self.col_inv,
+            scale_fwd: &self.scale_fwd,
+            inv_diag: &self.inv_diag,
+            l: (l.col_ptr(), l.row_idx(), l.val()),
+            l_skip: 1,
+            u: (u.col_ptr(), u.row_idx(), u.val()),
+            u_trim: 1,
+        };
         // SAFETY: `factor` checked, after the factors last changed, that L
-        // and U have n + 1 column pointers bounding their index and value
-        // arrays, that every column of L starts with its diagonal and every
-        // column of U ends with its pivot, and that every index in them,
-        // in row_fwd and in col_inv is below n; inv_diag and scale_fwd have
-        // n entries and b and w at least n.
-        unsafe {
-            let (rf, ci, sf) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr(), self.scale_fwd.as_ptr());
-            let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
-            for k in 0..n {
-                *wp.add(k) = *bp.add(*rf.add(k)) * *sf.add(k);
-            }
-            let (lp, li, lv) = (l.col_ptr().as_ptr(), l.row_idx().as_ptr(), l.val().as_ptr());
-            for j in 0..n {
-                let xj = *wp.add(j);
-                if xj != 0.0 {
-                    // Past the unit diagonal.
-                    for p in *lp.add(j) + 1..*lp.add(j + 1) {
-                        *wp.add(*li.add(p)) -= *lv.add(p) * xj;
-                    }
-                }
-            }
-            let (up, ui, uv) = (u.col_ptr().as_ptr(), u.row_idx().as_ptr(), u.val().as_ptr());
-            let d = self.inv_diag.as_ptr();
-            for j in (0..n).rev() {
-                let xj = *wp.add(j) * *d.add(j);
-                *wp.add(j) = xj;
-                if xj != 0.0 {
-                    // Short of the pivot.
-                    for p in *up.add(j)..*up.add(j + 1) - 1 {
-                        *wp.add(*ui.add(p)) -= *uv.add(p) * xj;
-                    }
-                }
-            }
-            for i in 0..n {
-                *bp.add(i) = *wp.add(*ci.add(i));
-            }
-        }
+        // and U have n + 1 column pointers rising to within their index and
+        // value arrays, that every column of L starts with its diagonal and
+        // every column of U ends with its pivot (so the skipped ranges are
+        // inside the columns), and that every index in them, in row_fwd and
+        // in col_inv is below n.
+        unsafe { substitute(&t, w, b) }
     }
 }
 
 impl Compact {
     /// The same substitution as [`SimplicialFactors::solve_in_place`] over
-    /// the copy; `inv_diag` comes from the factors it was copied from.
+    /// the copy; `inv_diag` and `scale_fwd` come from the factors it was
+    /// copied from.
     fn solve(&self, inv_diag: &[f64], scale_fwd: &[f64], w: &mut [f64], b: &mut [f64]) {
-        let n = self.n;
-        assert!(
-            b.len() == n && w.len() >= n && inv_diag.len() == n && scale_fwd.len() == n,
-            "solve: a copy of the right-hand side's size"
-        );
+        assert!(self.n > 0, "solve: a valid copy");
+        let t = Triangles {
+            n: self.n,
+            row_fwd: &self.row_fwd,
+            col_inv: &self.col_inv,
+            scale_fwd,
+            inv_diag,
+            l: (&self.l_ptr, &self.l_idx, &self.l_val),
+            l_skip: 0,
+            u: (&self.u_ptr, &self.u_idx, &self.u_val),
+            u_trim: 0,
+        };
         // SAFETY: `make_compact` copied factors that `factor` had checked
-        // (every index below n, n < u32::MAX, and `make_compact` copies only
-        // factors whose offsets fit in u32: the narrowing is exact),
-        // building l_ptr and u_ptr by pushing the index arrays' lengths:
-        // n + 1 entries rising to those lengths, the value arrays as long;
-        // inv_diag, scale_fwd, b and w hold n or more.
-        unsafe {
-            let (rf, ci, sf) = (self.row_fwd.as_ptr(), self.col_inv.as_ptr(), scale_fwd.as_ptr());
-            let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
-            for k in 0..n {
-                *wp.add(k) = *bp.add(*rf.add(k) as usize) * *sf.add(k);
-            }
-            let (lp, li, lv) = (self.l_ptr.as_ptr(), self.l_idx.as_ptr(), self.l_val.as_ptr());
-            for j in 0..n {
-                let xj = *wp.add(j);
-                if xj != 0.0 {
-                    for p in *lp.add(j) as usize..*lp.add(j + 1) as usize {
-                        *wp.add(*li.add(p) as usize) -= *lv.add(p) * xj;
-                    }
+        // (every index below n, n < u32::MAX, and it copies only factors
+        // whose offsets fit in u32: the narrowing is exact), building l_ptr
+        // and u_ptr by pushing the index arrays' lengths: n + 1 entries
+        // rising to those lengths, the value arrays as long. The
+        // fixed-order refactorisation rewrites values only.
+        unsafe { substitute(&t, w, b) }
+    }
+}
+
+/// An index type of factor arrays: faer's `usize` or the compact `u32`.
+trait FactorIndex: Copy {
+    fn ix(self) -> usize;
+}
+
+impl FactorIndex for usize {
+    #[inline(always)]
+    fn ix(self) -> usize {
+        self
+    }
+}
+
+impl FactorIndex for u32 {
+    #[inline(always)]
+    fn ix(self) -> usize {
+        self as usize
+    }
+}
+
+/// Triangular factors `P·A·Q = L·U` as the substitution reads them, as
+/// (column pointers, row indices, values): column `j` of L's strict lower
+/// part is the range `l_ptr[j] + l_skip .. l_ptr[j + 1]` (faer keeps the unit
+/// diagonal first: skip 1), column `j` of U's strict upper part
+/// `u_ptr[j] .. u_ptr[j + 1] − u_trim` (faer keeps the pivot last: trim 1).
+struct Triangles<'a, I> {
+    n: usize,
+    /// `w[k] = b[row_fwd[k]]·scale_fwd[k]`.
+    row_fwd: &'a [I],
+    scale_fwd: &'a [f64],
+    /// `x[i] = w[col_inv[i]]`.
+    col_inv: &'a [I],
+    /// Reciprocals of U's pivots.
+    inv_diag: &'a [f64],
+    l: (&'a [I], &'a [I], &'a [f64]),
+    l_skip: usize,
+    u: (&'a [I], &'a [I], &'a [f64]),
+    u_trim: usize,
+}
+
+/// `b ← A⁻¹·b` with `w` (length ≥ n) as workspace:
+/// `w = P·b; w = L⁻¹·w; w = U⁻¹·w; b = Q·w`, indexing unchecked. The
+/// lengths are asserted here.
+///
+/// # Safety
+/// The column pointers must rise, and with `l_skip` and `u_trim` applied
+/// stay within the index and value arrays; every index in the factors, in
+/// `row_fwd` and in `col_inv` must be below `n`.
+unsafe fn substitute<I: FactorIndex>(t: &Triangles<'_, I>, w: &mut [f64], b: &mut [f64]) {
+    let n = t.n;
+    let ((lp, li, lv), (up, ui, uv)) = (t.l, t.u);
+    assert!(
+        b.len() == n
+            && w.len() >= n
+            && [t.row_fwd.len(), t.col_inv.len(), t.scale_fwd.len(), t.inv_diag.len()] == [n; 4]
+            && lp.len() == n + 1
+            && up.len() == n + 1,
+        "solve: factors of the right-hand side's size"
+    );
+    // SAFETY: the lengths asserted above, and the caller's guarantee for
+    // the pointers and indices.
+    unsafe {
+        let (rf, ci, sf, d) = (
+            t.row_fwd.as_ptr(),
+            t.col_inv.as_ptr(),
+            t.scale_fwd.as_ptr(),
+            t.inv_diag.as_ptr(),
+        );
+        let (wp, bp) = (w.as_mut_ptr(), b.as_mut_ptr());
+        for k in 0..n {
+            *wp.add(k) = *bp.add((*rf.add(k)).ix()) * *sf.add(k);
+        }
+        let (lp, li, lv) = (lp.as_ptr(), li.as_ptr(), lv.as_ptr());
+        for j in 0..n {
+            let xj = *wp.add(j);
+            if xj != 0.0 {
+                for p in (*lp.add(j)).ix() + t.l_skip..(*lp.add(j + 1)).ix() {
+                    *wp.add((*li.add(p)).ix()) -= *lv.add(p) * xj;
                 }
             }
-            let (up, ui, uv) = (self.u_ptr.as_ptr(), self.u_idx.as_ptr(), self.u_val.as_ptr());
-            let d = inv_diag.as_ptr();
-            for j in (0..n).rev() {
-                let xj = *wp.add(j) * *d.add(j);
-                *wp.add(j) = xj;
-                if xj != 0.0 {
-                    for p in *up.add(j) as usize..*up.add(j + 1) as usize {
-                        *wp.add(*ui.add(p) as usize) -= *uv.add(p) * xj;
-                    }
+        }
+        let (up, ui, uv) = (up.as_ptr(), ui.as_ptr(), uv.as_ptr());
+        for j in (0..n).rev() {
+            let xj = *wp.add(j) * *d.add(j);
+            *wp.add(j) = xj;
+            if xj != 0.0 {
+                for p in (*up.add(j)).ix()..(*up.add(j + 1)).ix() - t.u_trim {
+                    *wp.add((*ui.add(p)).ix()) -= *uv.add(p) * xj;
                 }
             }
-            for i in 0..n {
-                *bp.add(i) = *wp.add(*ci.add(i) as usize);
-            }
+        }
+        for i in 0..n {
+            *bp.add(i) = *wp.add((*ci.add(i)).ix());
         }
     }
 }
