@@ -313,9 +313,7 @@ impl SimplicialFactors {
             }
             if self.plan.valid && self.refactor_in_order(a.val()) {
                 // The rows were scaled afresh for these values.
-                for (s, &r) in self.scale_fwd.iter_mut().zip(&self.row_fwd) {
-                    *s = row_scale[r];
-                }
+                self.set_scale_fwd(row_scale);
                 self.solves = 0;
                 self.fixed_order_factorisations += 1;
                 return Ok(true);
@@ -365,12 +363,17 @@ impl SimplicialFactors {
             for (j, d) in self.inv_diag.iter_mut().enumerate() {
                 *d = 1.0 / uv[up[j + 1] - 1];
             }
-            for (s, &r) in self.scale_fwd.iter_mut().zip(&self.row_fwd) {
-                *s = row_scale[r];
-            }
+            self.set_scale_fwd(row_scale);
             self.checked_n = n;
         }
         Ok(ok)
+    }
+
+    /// The row scales in the pivot order of the present factors.
+    fn set_scale_fwd(&mut self, row_scale: &[f64]) {
+        for (s, &r) in self.scale_fwd.iter_mut().zip(&self.row_fwd) {
+            *s = row_scale[r];
+        }
     }
 
     /// `b ← A⁻¹·b`, with `w` (length ≥ n) as workspace: from the compact
@@ -976,13 +979,7 @@ mod tests {
         s.analyze(&p).unwrap();
         s.factor(&p, &v).unwrap();
         let x_true: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
-        // b = A x
-        let mut b = vec![0.0; n];
-        for (j, xj) in x_true.iter().enumerate() {
-            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                b[p.row_idx[k]] += v[k] * xj;
-            }
-        }
+        let mut b = times(&p, &v, &x_true);
         s.solve(&mut b);
         for i in 0..n {
             assert!(
@@ -995,11 +992,20 @@ mod tests {
         }
     }
 
-    /// A 2-D grid (nested dissection with disconnected halves, fill): the
-    /// solution of a known right-hand side comes back.
-    #[test]
-    fn sparse_lu_solves_a_grid() {
-        let (w, h) = (23, 17);
+    /// `A·x` for `A` in the layout of `p`.
+    fn times(p: &Pattern, v: &[f64], x: &[f64]) -> Vec<f64> {
+        let mut b = vec![0.0; p.n];
+        for (j, xj) in x.iter().enumerate() {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                b[p.row_idx[k]] += v[k] * xj;
+            }
+        }
+        b
+    }
+
+    /// A nonsymmetric 5-point `w × h` grid (diagonally dominant), and the
+    /// known solution the grid tests solve for.
+    fn grid(w: usize, h: usize) -> (Pattern, Vec<f64>, Vec<f64>) {
         let n = w * h;
         let id = |i: usize, j: usize| Unknown((i * h + j) as u32);
         let mut b = PatternBuilder::default();
@@ -1022,37 +1028,33 @@ mod tests {
         for (s, x) in entries {
             v[p.slot_pos[s.0 as usize]] += x;
         }
-        let x_true: Vec<f64> = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
-        let rhs_of = |v: &[f64]| {
-            let mut rhs = vec![0.0; n];
-            for (j, xj) in x_true.iter().enumerate() {
-                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                    rhs[p.row_idx[k]] += v[k] * xj;
-                }
-            }
-            rhs
-        };
+        let x_true = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        (p, v, x_true)
+    }
+
+    /// Solve `A·x = A·x_true` with `lu` and compare (bound 1e-10: round-off
+    /// of these well-conditioned grids).
+    fn solves_back(lu: &mut SparseLu, p: &Pattern, v: &[f64], x_true: &[f64], what: &str) {
+        let mut rhs = times(p, v, x_true);
+        lu.solve(&mut rhs);
+        for (k, (x, t)) in rhs.iter().zip(x_true).enumerate() {
+            assert!((x - t).abs() < 1e-10, "{what}, {k}: {x} vs {t}");
+        }
+    }
+
+    /// A 2-D grid (nested dissection with disconnected halves, fill): the
+    /// solution of a known right-hand side comes back.
+    #[test]
+    fn sparse_lu_solves_a_grid() {
+        let (p, mut v, x_true) = grid(23, 17);
         let mut lu = SparseLu::default();
         lu.analyze(&p).unwrap();
         lu.factor(&p, &v).unwrap();
-        lu.factor(&p, &v).unwrap(); // the refactorisation path too
-                                    // Round-off of a well-conditioned system of this size: 1e-10.
-        let solve_and_check = |lu: &mut SparseLu, v: &[f64], what: &str| {
-            let mut rhs = rhs_of(v);
-            lu.solve(&mut rhs);
-            for k in 0..n {
-                assert!(
-                    (rhs[k] - x_true[k]).abs() < 1e-10,
-                    "{what}, {k}: {} vs {}",
-                    rhs[k],
-                    x_true[k]
-                );
-            }
-        };
-        // The first solve of a factorisation runs over faer's arrays, the
-        // later ones over the compact copy.
-        for what in ["first solve", "second solve (the copy made)", "third solve"] {
-            solve_and_check(&mut lu, &v, what);
+        // The second factorisation is a fixed-order refactorisation into
+        // the compact factors; every solve below must use the newest ones.
+        lu.factor(&p, &v).unwrap();
+        for what in ["first solve", "second solve", "third solve"] {
+            solves_back(&mut lu, &p, &v, &x_true, what);
         }
         // New values: the copy of the old factors must not be used.
         for (k, x) in v.iter_mut().enumerate() {
@@ -1060,7 +1062,7 @@ mod tests {
         }
         lu.factor(&p, &v).unwrap();
         for what in ["first solve after refactoring", "second solve after refactoring"] {
-            solve_and_check(&mut lu, &v, what);
+            solves_back(&mut lu, &p, &v, &x_true, what);
         }
     }
 
@@ -1152,47 +1154,8 @@ mod tests {
     /// well-conditioned systems.
     #[test]
     fn refactoring_in_fixed_order_and_falling_back_to_pivoting() {
-        let (w, h) = (9, 7);
-        let n = w * h;
-        let id = |i: usize, j: usize| Unknown((i * h + j) as u32);
-        let mut b = PatternBuilder::default();
-        let mut entries = vec![];
-        for i in 0..w {
-            for j in 0..h {
-                entries.push((b.reserve(id(i, j), id(i, j)), 4.5 + (i % 3) as f64));
-                if i + 1 < w {
-                    entries.push((b.reserve(id(i, j), id(i + 1, j)), -1.0));
-                    entries.push((b.reserve(id(i + 1, j), id(i, j)), -1.2));
-                }
-                if j + 1 < h {
-                    entries.push((b.reserve(id(i, j), id(i, j + 1)), -0.9));
-                    entries.push((b.reserve(id(i, j + 1), id(i, j)), -1.1));
-                }
-            }
-        }
-        let p = b.build(n);
-        let mut v = vec![0.0; p.nnz() + 1];
-        for (s, x) in &entries {
-            v[p.slot_pos[s.0 as usize]] += x;
-        }
-        let x_true: Vec<f64> = (0..n).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
-        let check = |lu: &mut SparseLu, v: &[f64], what: &str| {
-            let mut rhs = vec![0.0; n];
-            for (j, xj) in x_true.iter().enumerate() {
-                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                    rhs[p.row_idx[k]] += v[k] * xj;
-                }
-            }
-            lu.solve(&mut rhs);
-            for k in 0..n {
-                assert!(
-                    (rhs[k] - x_true[k]).abs() < 1e-10,
-                    "{what}, {k}: {} vs {}",
-                    rhs[k],
-                    x_true[k]
-                );
-            }
-        };
+        let (p, mut v, x_true) = grid(9, 7);
+        let check = |lu: &mut SparseLu, v: &[f64], what: &str| solves_back(lu, &p, v, &x_true, what);
         let counts = |lu: &SparseLu| match &lu.numeric {
             Numeric::Simplicial(f) => (f.full_factorisations, f.fixed_order_factorisations),
             _ => panic!("the grid keeps simplicial factors"),
@@ -1218,7 +1181,7 @@ mod tests {
             "three refactorisations in fixed order"
         );
         // A tiny diagonal where the order put a pivot: pivoting again.
-        let d = p.slot_pos[entries[0].0 .0 as usize];
+        let d = p.diag_pos[0];
         v[d] = 1e-9;
         lu.factor(&p, &v).unwrap();
         check(&mut lu, &v, "refactorisation with pivoting");
