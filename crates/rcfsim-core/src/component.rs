@@ -532,4 +532,21 @@ impl<'a> Accept<'a> {
     pub fn discontinuity(&mut self) {
         self.discontinuity = true;
     }
+    /// Set a discrete state to `next` ([`switch_state`]), reporting a
+    /// discontinuity when it changed.
+    pub fn switch<T: PartialEq>(&mut self, state: &mut T, next: T) {
+        if switch_state(state, next) {
+            self.discontinuity();
+        }
+    }
+}
+
+/// Set a component's discrete state (a switch position, a limiter region,
+/// a diode's conduction) to `next`; true when it changed: what
+/// [`Component::settle`] returns, and what [`Accept::switch`] reports as a
+/// discontinuity.
+pub fn switch_state<T: PartialEq>(state: &mut T, next: T) -> bool {
+    let changed = *state != next;
+    *state = next;
+    changed
 }

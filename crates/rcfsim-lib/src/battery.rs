@@ -46,7 +46,7 @@
 //! initial condition; the RC branch is at its steady state.
 
 use rcfsim_core::component::{
-    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+    switch_state, Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
 };
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
@@ -798,10 +798,7 @@ impl Battery {
         }
         if let Some((_, on, dt)) = self.s.cooler {
             let c = if self.cooling { x.t >= on - dt } else { x.t > on };
-            if c != self.cooling {
-                self.cooling = c;
-                changed = true;
-            }
+            changed |= switch_state(&mut self.cooling, c);
         }
         changed
     }

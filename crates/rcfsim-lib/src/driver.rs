@@ -21,7 +21,7 @@
 //! Newton.
 
 use rcfsim_core::component::{
-    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+    switch_state, Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
 };
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
@@ -456,16 +456,11 @@ impl Component for Driver {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.next_region(a.view());
-        if next != self.region {
-            self.region = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.region, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let next = self.next_region(v);
-        let changed = next != self.region;
-        self.region = next;
-        changed
+        switch_state(&mut self.region, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Q

@@ -21,7 +21,7 @@
 //! when `soc < soc_low` and off when `soc > soc_high` (events), and while
 //! on delivers the constant `p_set` (W).
 
-use rcfsim_core::component::{Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{switch_state, Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::domain::Domain;
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::{Slot, Unknown};
@@ -311,16 +311,11 @@ impl Component for Ems {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.next_on(a.view());
-        if next != self.on {
-            self.on = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.on, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let next = self.next_on(v);
-        let changed = next != self.on;
-        self.on = next;
-        changed
+        switch_state(&mut self.on, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Q

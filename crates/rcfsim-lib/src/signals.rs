@@ -10,7 +10,7 @@
 //! into an across or through variable.
 
 use rcfsim_core::component::{
-    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+    switch_state, Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
 };
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
@@ -860,16 +860,11 @@ impl Component for Pi {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.region_of(self.unclamped_at(a.view(), false));
-        if next != self.region {
-            self.region = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.region, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let next = self.region_of(self.unclamped_at(v, false));
-        let changed = next != self.region;
-        self.region = next;
-        changed
+        switch_state(&mut self.region, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         self.info.quantities
@@ -1026,10 +1021,7 @@ impl Component for RateLimiter {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.region_of(self.rate(a.view(), false));
-        if next != self.region {
-            self.region = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.region, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         if v.mode() != Mode::Tran {
@@ -1037,9 +1029,7 @@ impl Component for RateLimiter {
             return false;
         }
         let next = self.region_of(self.rate(v, false));
-        let changed = next != self.region;
-        self.region = next;
-        changed
+        switch_state(&mut self.region, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Y
@@ -1702,19 +1692,14 @@ impl Component for Nonlinear {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.relay_next(a.view().x(self.row.input_unknowns[0]));
-        if next != self.state {
-            self.state = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.state, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         if self.info.type_name != "relay" {
             return false;
         }
         let next = self.relay_next(v.x(self.row.input_unknowns[0]));
-        let changed = next != self.state;
-        self.state = next;
-        changed
+        switch_state(&mut self.state, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &Y

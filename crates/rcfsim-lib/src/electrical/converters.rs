@@ -7,7 +7,9 @@
 //! the input (`v_in·j > 0`) and `j/(k·η)` when it enters at the output. The
 //! direction is a discrete state changed at located events.
 
-use rcfsim_core::component::{Accept, Branch, BranchKind, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{
+    switch_state, Accept, Branch, BranchKind, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View,
+};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::{Slot, Unknown};
@@ -548,16 +550,11 @@ impl Component for AveragedConverter {
     }
     fn accept(&mut self, a: &mut Accept<'_>) {
         let next = self.next_blocked(a.view());
-        if next != self.blocked {
-            self.blocked = next;
-            a.discontinuity();
-        }
+        a.switch(&mut self.blocked, next);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let next = self.next_blocked(v);
-        let changed = next != self.blocked;
-        self.blocked = next;
-        changed
+        switch_state(&mut self.blocked, next)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &AVG_Q

@@ -3,7 +3,7 @@
 //! switched at a located event) as used in the thesis battery model.
 
 use super::{IV, TWO_PIN};
-use rcfsim_core::component::{Accept, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{switch_state, Accept, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
@@ -239,20 +239,13 @@ impl Component for Diode {
     fn accept(&mut self, a: &mut Accept<'_>) {
         if let Model::Ideal { vf, .. } = self.model {
             let vd = self.vd(a.view());
-            let on = vd > vf;
-            if on != self.on {
-                self.on = on;
-                a.discontinuity();
-            }
+            a.switch(&mut self.on, vd > vf);
         }
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         if let Model::Ideal { vf, .. } = self.model {
             let on = self.vd(v) > vf;
-            if on != self.on {
-                self.on = on;
-                return true;
-            }
+            return switch_state(&mut self.on, on);
         }
         false
     }

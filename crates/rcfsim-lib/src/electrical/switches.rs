@@ -4,7 +4,7 @@
 //! PSCAD interpolates to the switching instant), then a discontinuity.
 
 use super::{FOUR_PIN, IV, TWO_PIN};
-use rcfsim_core::component::{Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{switch_state, Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
 use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
@@ -149,16 +149,11 @@ impl Component for Switch {
     fn accept(&mut self, a: &mut Accept<'_>) {
         let c = a.view().across(self.ctl.0, self.ctl.1);
         let s = self.next_state(c);
-        if s != self.on {
-            self.on = s;
-            a.discontinuity();
-        }
+        a.switch(&mut self.on, s);
     }
     fn settle(&mut self, v: &View<'_>) -> bool {
         let s = self.next_state(v.across(self.ctl.0, self.ctl.1));
-        let changed = s != self.on;
-        self.on = s;
-        changed
+        switch_state(&mut self.on, s)
     }
     fn quantities(&self) -> &[QuantityDecl] {
         &IV
