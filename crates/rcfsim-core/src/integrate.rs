@@ -195,6 +195,32 @@ pub struct StateStore {
     one_term_rows_below: usize,
 }
 
+/// File the terms of a linear state, or the right-hand-side terms of a
+/// storage history, for the passes over them: terms on the reference are
+/// dropped; a single one goes to the flat list `one` (raising its bound
+/// past the unknown or row), several to `many` as a range of `terms`.
+fn file_terms(
+    id: StateId,
+    given: &[(crate::matrix::Unknown, f64)],
+    one: &mut Vec<(u32, u32, f64)>,
+    below: &mut usize,
+    many: &mut Vec<(u32, u32, u32)>,
+    terms: &mut Vec<(u32, f64)>,
+) {
+    let kept: Vec<(u32, f64)> = given
+        .iter()
+        .filter_map(|&(u, c)| u.index().map(|i| (i as u32, c)))
+        .collect();
+    if let [(u, c)] = kept[..] {
+        one.push((id.0, u, c));
+        *below = (*below).max(u as usize + 1);
+    } else {
+        let start = terms.len() as u32;
+        terms.extend_from_slice(&kept);
+        many.push((id.0, start, terms.len() as u32));
+    }
+}
+
 impl StateStore {
     pub(crate) fn new() -> Self {
         StateStore {
@@ -252,18 +278,14 @@ impl StateStore {
     ) -> StateId {
         let id = self.declare(owner, name, abstol);
         self.decls[id.0 as usize].linear = true;
-        let kept: Vec<(u32, f64)> = terms
-            .iter()
-            .filter_map(|&(u, c)| u.index().map(|i| (i as u32, c)))
-            .collect();
-        if let [(u, c)] = kept[..] {
-            self.lin1.push((id.0, u, c));
-            self.one_term_unknowns_below = self.one_term_unknowns_below.max(u as usize + 1);
-        } else {
-            let start = self.lin_terms.len() as u32;
-            self.lin_terms.extend_from_slice(&kept);
-            self.lin.push((id.0, start, self.lin_terms.len() as u32));
-        }
+        file_terms(
+            id,
+            terms,
+            &mut self.lin1,
+            &mut self.one_term_unknowns_below,
+            &mut self.lin,
+            &mut self.lin_terms,
+        );
         id
     }
 
@@ -272,18 +294,14 @@ impl StateStore {
     /// when the matrix is reused the core adds them itself and need not
     /// call the owner.
     pub(crate) fn make_storage(&mut self, id: StateId, b_terms: &[(crate::matrix::Unknown, f64)]) {
-        let kept: Vec<(u32, f64)> = b_terms
-            .iter()
-            .filter_map(|&(u, c)| u.index().map(|i| (i as u32, c)))
-            .collect();
-        if let [(row, c)] = kept[..] {
-            self.storage1.push((id.0, row, c));
-            self.one_term_rows_below = self.one_term_rows_below.max(row as usize + 1);
-        } else {
-            let start = self.storage_terms.len() as u32;
-            self.storage_terms.extend_from_slice(&kept);
-            self.storage.push((id.0, start, self.storage_terms.len() as u32));
-        }
+        file_terms(
+            id,
+            b_terms,
+            &mut self.storage1,
+            &mut self.one_term_rows_below,
+            &mut self.storage,
+            &mut self.storage_terms,
+        );
     }
 
     /// Add every storage element's history current to `rhs`.

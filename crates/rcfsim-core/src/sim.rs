@@ -112,6 +112,11 @@ pub struct TranSpec {
 }
 
 impl TranSpec {
+    /// The nominal internal step of fixed stepping: `step`, or `TMAX` when
+    /// that is smaller.
+    fn nominal_step(&self) -> f64 {
+        self.max_step.map_or(self.step, |m| m.min(self.step))
+    }
     /// Fixed stepping at `step` to `stop`.
     pub fn fixed(step: f64, stop: f64) -> Self {
         TranSpec {
@@ -1206,7 +1211,7 @@ impl Simulator {
                 return bad("TMAX must be positive");
             }
         }
-        self.initial_state(spec.uic, spec.max_step.map_or(spec.step, |m| m.min(spec.step)))?;
+        self.initial_state(spec.uic, spec.nominal_step())?;
         if self.opts.energy {
             let v = self.view();
             let components: Vec<ComponentEnergy> = self
@@ -1268,7 +1273,7 @@ impl Simulator {
     }
 
     fn run_fixed(&mut self, spec: &TranSpec, cols: &[Column], sink: &mut dyn Sink) -> Result<(), SimError> {
-        let h_nom = spec.max_step.map_or(spec.step, |m| m.min(spec.step));
+        let h_nom = spec.nominal_step();
         let hmin = self.hmin(h_nom);
         let snap = 1e-9 * h_nom;
         let (mut k_grid, mut k_out) = (1u64, 1u64);
