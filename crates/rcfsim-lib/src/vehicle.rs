@@ -700,6 +700,41 @@ const WHEEL_Q: [QuantityDecl; 11] = [
     ),
 ];
 
+// The hub of both wheels: inertia `j` (its angular momentum a linear state
+// when j > 0), the speed `wic` it starts from under UIC.
+
+/// The hub's angular momentum `j·ω` as a state, when the hub has inertia.
+fn hub_state(s: &mut Setup<'_>, h: Unknown, j: f64) -> Option<StateId> {
+    (j > 0.0).then(|| s.linear_state("angular momentum", j * 1e-6, &[(h, j)]))
+}
+
+/// Integrate the hub's momentum at its speed: `(ω, dL/dt, a₀)`; `None` in
+/// the UIC load, which only sets the state (from `wic` when given).
+fn hub_momentum(
+    l: &mut Load<'_>,
+    h: Unknown,
+    j: f64,
+    wic: Option<f64>,
+    mom: Option<StateId>,
+) -> Option<(f64, f64, f64)> {
+    let uic = l.mode() == Mode::InitUic;
+    let w0 = if uic { wic.unwrap_or(l.x(h)) } else { l.x(h) };
+    let (dmom, a0) = match mom {
+        Some(m) => l.integrate(m, j * w0),
+        None => (0.0, 0.0),
+    };
+    (!uic).then_some((w0, dmom, a0))
+}
+
+/// The hub speed: from the momentum when the hub has inertia (right at
+/// `t = 0` of a UIC run too), else the hub node.
+fn hub_speed(v: &View<'_>, h: Unknown, j: f64, mom: Option<StateId>) -> f64 {
+    match mom {
+        Some(m) => v.q(m, 0) / j,
+        None => v.x(h),
+    }
+}
+
 /// A wheel with tyre slip: wheel dynamics (4-12) and the tractive force by
 /// Pacejka's magic formula (4-15) of a regularised slip.
 #[derive(Debug, Clone)]
@@ -825,11 +860,7 @@ impl SlipWheel {
     }
 
     fn speeds(&self, v: &View<'_>) -> (f64, f64) {
-        let w = match self.mom {
-            Some(m) => v.q(m, 0) / self.j,
-            None => v.x(self.u.0),
-        };
-        (w, v.x(self.u.1))
+        (hub_speed(v, self.u.0, self.j, self.mom), v.x(self.u.1))
     }
 }
 
@@ -857,23 +888,15 @@ impl Component for SlipWheel {
         let (h, y) = (s.terminal(0), s.terminal(1));
         self.u = (h, y);
         self.slots = Some([s.slot(h, h), s.slot(h, y), s.slot(y, h), s.slot(y, y)]);
-        if self.j > 0.0 {
-            self.mom = Some(s.linear_state("angular momentum", self.j * 1e-6, &[(h, self.j)]));
-        }
+        self.mom = hub_state(s, h, self.j);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = self.slots.expect("set up");
         let (h, y) = self.u;
-        let uic = l.mode() == Mode::InitUic;
-        let w0 = if uic { self.wic.unwrap_or(l.x(h)) } else { l.x(h) };
-        let (dmom, a0) = match self.mom {
-            Some(m) => l.integrate(m, self.j * w0),
-            None => (0.0, 0.0),
-        };
-        if uic {
+        let Some((w0, dmom, a0)) = hub_momentum(l, h, self.j, self.wic, self.mom) else {
             return Ok(());
-        }
+        };
         let v0 = l.x(y);
         let (fx, dfw, dfv, _, _) = self.force(w0, v0);
         let r = self.r;
@@ -1009,11 +1032,7 @@ impl RollingWheel {
     }
 
     fn vals(&self, v: &View<'_>) -> (f64, f64) {
-        let w = match self.mom {
-            Some(m) => v.q(m, 0) / self.j,
-            None => v.x(self.u.0),
-        };
-        (w, v.x(self.u.2))
+        (hub_speed(v, self.u.0, self.j, self.mom), v.x(self.u.2))
     }
 }
 
@@ -1041,23 +1060,15 @@ impl Component for RollingWheel {
         let (h, y, f) = (s.terminal(0), s.terminal(1), s.internal(0));
         self.u = (h, y, f);
         self.slots = Some([s.slot(h, h), s.slot(h, f), s.slot(y, f), s.slot(f, h), s.slot(f, y)]);
-        if self.j > 0.0 {
-            self.mom = Some(s.linear_state("angular momentum", self.j * 1e-6, &[(h, self.j)]));
-        }
+        self.mom = hub_state(s, h, self.j);
         Ok(())
     }
     fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let s = self.slots.expect("set up");
         let (h, _, _) = self.u;
-        let uic = l.mode() == Mode::InitUic;
-        let w0 = if uic { self.wic.unwrap_or(l.x(h)) } else { l.x(h) };
-        let (dmom, a0) = match self.mom {
-            Some(m) => l.integrate(m, self.j * w0),
-            None => (0.0, 0.0),
-        };
-        if uic {
+        let Some((w0, dmom, a0)) = hub_momentum(l, h, self.j, self.wic, self.mom) else {
             return Ok(());
-        }
+        };
         // Hub: τ = dL/dt + b·ω + r·f; body: −f; constraint: r·ω − v = 0.
         let g = a0 * self.j + self.b;
         l.add_g(s[0], g);
