@@ -72,14 +72,7 @@ fn torque_follows_the_command_through_the_lag() {
         h: 0.02,
         uic: false,
     };
-    for m in Method::ALL {
-        let (p, errs) = observed_order(&f, m);
-        println!(
-            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
-            errs[0], errs[1], errs[2]
-        );
-        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
-    }
+    assert_order_for_every_method(&f);
 }
 
 /// Held at a grid speed with a command far above the curve, the steady

@@ -34,14 +34,7 @@ fn first_order_lag_step_response() {
         h: 2e-3,
         uic: false,
     };
-    for m in Method::ALL {
-        let (p, errs) = observed_order(&f, m);
-        println!(
-            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
-            errs[0], errs[1], errs[2]
-        );
-        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
-    }
+    assert_order_for_every_method(&f);
 }
 
 /// An integrator of a constant is a ramp, which every method integrates
@@ -308,14 +301,7 @@ fn pid_response_to_a_ramp_error() {
         h: 1e-3,
         uic: false,
     };
-    for m in Method::ALL {
-        let (p, errs) = observed_order(&f, m);
-        println!(
-            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
-            errs[0], errs[1], errs[2]
-        );
-        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
-    }
+    assert_order_for_every_method(&f);
 }
 
 /// Anti-windup. A constant error `E` drives a PI into its upper limit `M`

@@ -68,6 +68,19 @@ pub fn observed_order(f: &Fixture, method: Method) -> (f64, [f64; 3]) {
     (num / den, errs)
 }
 
+/// Every method's observed order is its nominal one within ±0.1 (BE 1,
+/// trapezoidal and Gear-2 2), the accuracy suite's bound.
+pub fn assert_order_for_every_method(f: &Fixture) {
+    for m in Method::ALL {
+        let (p, errs) = observed_order(f, m);
+        println!(
+            "{m}: order {p:.3}, errors {:.2e} {:.2e} {:.2e}",
+            errs[0], errs[1], errs[2]
+        );
+        assert!((p - m.order() as f64).abs() < 0.1, "{m}: order {p}");
+    }
+}
+
 /// Run adaptively with `reltol`; returns the sink and the stats.
 pub fn simulate_adaptive(f: &Fixture, method: Method, reltol: f64, out_step: f64, tmax: f64) -> (MemorySink, Stats) {
     let opts = Options {
