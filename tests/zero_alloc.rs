@@ -84,6 +84,21 @@ fn ladder_with(n: usize, method: Method, solver: SolverKind, always_refactor: bo
     .unwrap()
 }
 
+/// Run 1,200 steps of 10 ns and count the allocations between output rows
+/// 101 and 1,101: after a warm-up of 100 steps (the start-up BE step, the
+/// first factorisations), over 1,000 steps.
+fn allocations_in_1000_steps_after_warm_up(sim: &mut Simulator, cols: &[Column]) -> usize {
+    let mut p = Probe {
+        rows: 0,
+        at: [101, 1101],
+        marks: [0; 2],
+        last: 0.0,
+    };
+    sim.tran(&TranSpec::fixed(1e-8, 1.2e-5), cols, &mut p).unwrap();
+    assert!(p.last.is_finite() && p.rows == 1201, "{} rows, last {}", p.rows, p.last);
+    p.marks[1] - p.marks[0]
+}
+
 #[test]
 fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
     for method in Method::ALL {
@@ -91,20 +106,11 @@ fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
             let n = if solver == SolverKind::Dense { 10 } else { 500 };
             let mut sim = ladder(n, method, solver);
             let cols = vec![sim.column(&format!("v(n{n})")).unwrap(), sim.column("c1.i").unwrap()];
-            // Warm-up: 100 steps (start-up BE step, first factorisations).
-            let mut p = Probe {
-                rows: 0,
-                at: [101, 1101],
-                marks: [0; 2],
-                last: 0.0,
-            };
-            sim.tran(&TranSpec::fixed(1e-8, 1.2e-5), &cols, &mut p).unwrap();
-            let allocs = p.marks[1] - p.marks[0];
+            let allocs = allocations_in_1000_steps_after_warm_up(&mut sim, &cols);
             println!(
                 "{method} {solver:?}: {allocs} allocations in 1000 steps, {} factorisations",
                 sim.stats().factorizations
             );
-            assert!(p.last.is_finite());
             assert_eq!(allocs, 0, "{method} {solver:?}: the step loop allocated");
             // Linear circuit at a fixed step: factored for the start-up BE
             // step and once for the method, then only solves.
@@ -124,15 +130,7 @@ fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
         let n = if solver == SolverKind::Dense { 10 } else { 500 };
         let mut sim = ladder_with(n, Method::Gear2, solver, true);
         let cols = vec![sim.column(&format!("v(n{n})")).unwrap()];
-        let mut p = Probe {
-            rows: 0,
-            at: [101, 1101],
-            marks: [0; 2],
-            last: 0.0,
-        };
-        sim.tran(&TranSpec::fixed(1e-8, 1.2e-5), &cols, &mut p).unwrap();
-        let allocs = p.marks[1] - p.marks[0];
-        assert!(p.last.is_finite());
+        let allocs = allocations_in_1000_steps_after_warm_up(&mut sim, &cols);
         assert_eq!(allocs, 0, "{solver:?}: the refactoring step loop allocated");
         assert!(
             sim.stats().factorizations >= 1200,
