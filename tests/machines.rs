@@ -2,6 +2,9 @@
 //! against analytic steady states, conservation of energy and switched
 //! references.
 
+mod common;
+
+use common::run_deck;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::VoltageSource;
@@ -138,18 +141,6 @@ fn pmsm_drive_closes_its_energy_balance() {
     );
     assert!(l.supplied > 100.0 && l.stored > 10.0, "{l:?}");
     assert!(l.closure_error().abs() < 1e-6, "closure {}", l.closure_error());
-}
-
-fn run_deck(path: &str) -> MemorySink {
-    use rcfsim::run::{prepare, Overrides};
-    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let mut p = prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{path}: {}", f.message()));
-    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
-    let mut s = MemorySink::default();
-    p.sim
-        .tran(&spec, &p.columns, &mut s)
-        .unwrap_or_else(|e| panic!("{path}: {e}"));
-    s
 }
 
 /// Mean of `v(out)` over the last millisecond.

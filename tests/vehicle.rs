@@ -2,6 +2,9 @@
 //! against closed forms, an independent integration of the road load over
 //! CBD14, the energy ledger and the thesis's slip experiment.
 
+mod common;
+
+use common::run_deck;
 use rcfsim::core::param::ParamValues;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::rotational::{SpeedSource, TorqueSource};
@@ -24,18 +27,6 @@ fn body(name: &str, extra: &[(&str, f64)]) -> VehicleBody {
     given.extend_from_slice(extra);
     let p = ParamValues::resolve(VehicleBody::INFO.params, name, &given).unwrap();
     VehicleBody::from_params(name, &p).unwrap()
-}
-
-fn run_deck(path: &str) -> MemorySink {
-    use rcfsim::run::{prepare, Overrides};
-    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let mut p = prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{path}: {}", f.message()));
-    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
-    let mut s = MemorySink::default();
-    p.sim
-        .tran(&spec, &p.columns, &mut s)
-        .unwrap_or_else(|e| panic!("{path}: {e}"));
-    s
 }
 
 fn last(s: &MemorySink, col: &str) -> f64 {

@@ -97,3 +97,22 @@ pub fn simulate_adaptive(f: &Fixture, method: Method, reltol: f64, out_step: f64
     let st = sim.tran(&spec, &cols, &mut sink).unwrap();
     (sink, st)
 }
+
+/// Run the `.tran` of the deck at `deck` with the command line's
+/// overrides `ov`, into memory; a failure panics naming the deck.
+pub fn run_deck_with(deck: &std::path::Path, ov: &rcfsim::run::Overrides) -> MemorySink {
+    let mut p = rcfsim::run::prepare(deck, ov).unwrap_or_else(|f| panic!("{}: {}", deck.display(), f.message()));
+    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
+    let mut s = MemorySink::default();
+    p.sim
+        .tran(&spec, &p.columns, &mut s)
+        .unwrap_or_else(|e| panic!("{}: {e}", deck.display()));
+    s
+}
+
+/// [`run_deck_with`] for a deck named relative to the workspace root, as
+/// it stands.
+pub fn run_deck(path: &str) -> MemorySink {
+    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    run_deck_with(&deck, &rcfsim::run::Overrides::default())
+}

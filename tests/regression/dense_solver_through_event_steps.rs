@@ -11,7 +11,7 @@
 //! 1e-3 of which a converged iterate keeps far less).
 
 use rcfsim::core::prelude::*;
-use rcfsim::run::{prepare, Overrides};
+use rcfsim::run::Overrides;
 use std::path::Path;
 
 fn run(deck: &Path) -> MemorySink {
@@ -20,13 +20,7 @@ fn run(deck: &Path) -> MemorySink {
         quiet: true,
         ..Overrides::default()
     };
-    let mut p = prepare(deck, &ov).unwrap_or_else(|f| panic!("{}", f.message()));
-    let (spec, _) = p.deck.analyses.tran.clone().unwrap();
-    let mut s = MemorySink::default();
-    p.sim
-        .tran(&spec, &p.columns, &mut s)
-        .unwrap_or_else(|e| panic!("{}: {e}", deck.display()));
-    s
+    crate::common::run_deck_with(deck, &ov)
 }
 
 #[test]

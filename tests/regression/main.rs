@@ -1,5 +1,8 @@
 //! Regression tests, one module per thing they guard.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod dense_solver_through_event_steps;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
