@@ -1,6 +1,6 @@
 //! The hot loop allocates nothing: a counting global allocator watches
 //! 1,000 fixed steps of an RC ladder after warm-up, factored once and
-//! refactored every step.
+//! refactored every step, and 20 s of the bus on CBD14.
 
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
@@ -118,6 +118,7 @@ fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
         }
     }
     thousand_refactored_steps_after_warm_up_allocate_nothing();
+    the_bus_drive_cycle_allocates_nothing_per_step();
 }
 
 /// The refactoring path (every nonlinear circuit takes it every Newton
@@ -138,4 +139,30 @@ fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
             sim.stats()
         );
     }
+}
+
+/// The flagship, nonlinear in every component (maps, tyres, limits, the
+/// battery's direction events): 20 s of CBD14 after a 5 s warm-up, every
+/// Newton iteration refactoring, allocate nothing. (Called from the test
+/// above, for the reason given there.)
+fn the_bus_drive_cycle_allocates_nothing_per_step() {
+    use rcfsim::run::{prepare, Overrides};
+    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/series_hybrid_bus.cir");
+    let ov = Overrides {
+        stop: Some(30.0),
+        quiet: true,
+        ..Overrides::default()
+    };
+    let mut p = prepare(&deck, &ov).unwrap_or_else(|f| panic!("{}", f.message()));
+    let (spec, _) = p.deck.analyses.tran.clone().unwrap();
+    let mut probe = Probe {
+        rows: 0,
+        at: [501, 2501],
+        marks: [0; 2],
+        last: 0.0,
+    };
+    p.sim.tran(&spec, &p.columns, &mut probe).unwrap();
+    assert_eq!(probe.rows, 3001, "rows of 30 s at 10 ms");
+    let allocs = probe.marks[1] - probe.marks[0];
+    assert_eq!(allocs, 0, "the bus's step loop allocated");
 }
