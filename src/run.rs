@@ -132,7 +132,7 @@ pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
     } else {
         let mut cols = Vec::new();
         for p in &el.prints {
-            let mut c = sim.column(&p.text).map_err(|m| {
+            let mut c = sim.column(&a_element_alias(&sim, &p.text)).map_err(|m| {
                 Failure::Input(
                     DeckError::At {
                         span: p.span,
@@ -152,6 +152,20 @@ pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
         columns,
         map,
     })
+}
+
+/// A netlist's `A` element may be named without its letter in `.print`
+/// (`veh.speed` for `Aveh`) when no component has the bare name: the
+/// netlist's naming rule, so it is applied here, not in the simulator.
+fn a_element_alias(sim: &rcfsim_core::Simulator, item: &str) -> String {
+    let lower = item.to_ascii_lowercase();
+    if let Some((c, q)) = lower.split_once('.') {
+        let prefixed = format!("a{c}");
+        if !c.contains('(') && sim.component_index(c).is_none() && sim.component_index(&prefixed).is_some() {
+            return format!("{prefixed}.{q}");
+        }
+    }
+    item.to_string()
 }
 
 /// `rcfsim check`: a one-screen summary.

@@ -532,15 +532,6 @@ impl Simulator {
             return self.quantity_column(&c, "i", name);
         }
         if let Some((c, q)) = s.split_once('.') {
-            // A netlist's `A` element may be named without its letter
-            // (`veh.speed` for `Aveh`) when no component has the bare name.
-            let prefixed = format!("a{c}");
-            let c = if self.component_index(c).is_none() && self.component_index(&prefixed).is_some() {
-                prefixed.as_str()
-            } else {
-                c
-            };
-            let s = format!("{c}.{q}");
             // A named quantity first, then an internal unknown `comp.internal`.
             let quantity = self
                 .component_index(c)
