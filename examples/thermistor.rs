@@ -24,24 +24,36 @@
 //! the thermal domain) and one integrated state (its heat content `Cth·T`,
 //! a linear function of that unknown).
 //!
-//! `main` drives the thermistor from a DC source through a series
-//! resistor, starting cold (at ambient temperature, UIC), runs the
-//! transient to thermal steady state and compares the final temperature
-//! with the root of the steady-state power balance found by bisection.
+//! The type is registered in a [`Registry`] beside the built-in library
+//! ([`registry`]), which gives it to netlists as an `A` element
+//! (`ATH1 mid 0 ntc_thermistor r25=10k b=3950 …`), to `rcfsim components`
+//! and to the whole command line, through [`rcfsim::cli::main_with`].
 //!
-//! Run it with `cargo run --example thermistor`.
+//! - `cargo run --example thermistor -- run examples/thermistor.cir` runs
+//!   that netlist with the `rcfsim` command line (any `rcfsim` command
+//!   works: `-- components ntc_thermistor`);
+//! - `cargo run --example thermistor` (no arguments) builds the same
+//!   circuit in Rust, a DC source driving the thermistor through a series
+//!   resistor from cold (ambient, UIC), runs it to thermal steady state and
+//!   compares the final temperature with the root of the steady-state
+//!   power balance found by bisection.
 
-use rcfsim::core::component::{Component, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim::core::component::{
+    Component, Descriptor, FromParams, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+};
 use rcfsim::core::domain::{Domain, Nature};
 use rcfsim::core::error::{BuildError, ComponentError};
 use rcfsim::core::integrate::StateId;
 use rcfsim::core::matrix::{Slot, Unknown};
+use rcfsim::core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
 use rcfsim::core::record::MemorySink;
 use rcfsim::core::sim::{Options, Simulator, TranSpec};
-use rcfsim::core::stamp::Conductance;
+use rcfsim::core::stamp::{linearized_row, Conductance};
 use rcfsim::core::Circuit;
 use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::VoltageSource;
+use rcfsim::lib::Registry;
+use std::process::ExitCode;
 
 /// Reference temperature of `R25` (25 °C), K.
 pub const T25: f64 = 298.15;
@@ -70,41 +82,49 @@ pub struct ThermistorParams {
     pub tamb: f64,
 }
 
-/// Terminals: two electrical pins.
-const TERMINALS: [TerminalDecl; 2] = [
-    TerminalDecl::new("p", Domain::Electrical),
-    TerminalDecl::new("n", Domain::Electrical),
-];
+/// What the type is, said once: the registry, the netlist's parameter
+/// checks and `rcfsim components` all read it.
+const DESCRIPTOR: Descriptor = Descriptor {
+    type_name: "ntc_thermistor",
+    letter: None,
+    doc: "self-heating NTC thermistor: R(T) = r25·exp(b·(1/T − 1/298.15 K)), cth·dT/dt = v²/R − gth·(T − tamb)",
+    // Two electrical pins.
+    terminals: &[
+        TerminalDecl::new("p", Domain::Electrical),
+        TerminalDecl::new("n", Domain::Electrical),
+    ],
+    // One internal unknown: the body temperature. Its nature (thermal
+    // across) selects the Newton tolerance (1e-6 K absolute, see `domain.rs`).
+    internals: &[InternalDecl::new("temp", Nature::across(Domain::Thermal))],
+    // The constraints are the one validation of a value, from a netlist
+    // line or from `Thermistor::new`.
+    params: &[
+        ParamSpec::new("r25", "Ohm", ParamDefault::Required, "resistance at 298.15 K").constraint(Constraint::Positive),
+        ParamSpec::new("b", "K", ParamDefault::Required, "B constant").constraint(Constraint::Positive),
+        ParamSpec::new("cth", "J/K", ParamDefault::Required, "heat capacity of the body")
+            .constraint(Constraint::Positive),
+        ParamSpec::new("gth", "W/K", ParamDefault::Required, "thermal conductance to ambient")
+            .constraint(Constraint::Positive),
+        ParamSpec::new("tamb", "K", ParamDefault::Value(T25), "ambient temperature").constraint(Constraint::Positive),
+        ParamSpec::new(
+            "t0",
+            "K",
+            ParamDefault::Unset,
+            "temperature at the start of a UIC transient (default: tamb)",
+        )
+        .constraint(Constraint::Positive),
+    ],
+    // Named outputs, reachable as `th1.i`, `th1.r`, `th1.temperature`.
+    quantities: &[
+        QuantityDecl::new("i", "A", "current from p through the thermistor to n"),
+        QuantityDecl::new("r", "Ohm", "resistance R(T) at the present temperature"),
+        QuantityDecl::new("temperature", "K", "body temperature T"),
+    ],
+};
 
-/// One internal unknown: the body temperature. Its nature (thermal across)
-/// selects the Newton tolerance (1e-6 K absolute, see `domain.rs`).
-const INTERNALS: [InternalDecl; 1] = [InternalDecl {
-    name: "temp",
-    nature: Nature::across(Domain::Thermal),
-}];
-
-/// Named outputs, reachable as `th1.i`, `th1.r`, `th1.temperature`.
-const QUANTITIES: [QuantityDecl; 3] = [
-    QuantityDecl {
-        name: "i",
-        unit: "A",
-        doc: "current from p through the thermistor to n",
-    },
-    QuantityDecl {
-        name: "r",
-        unit: "Ohm",
-        doc: "resistance R(T) at the present temperature",
-    },
-    QuantityDecl {
-        name: "temperature",
-        unit: "K",
-        doc: "body temperature T",
-    },
-];
-
-/// What `setup` reserves, kept for `load`.
+/// What `setup` reserves, handed to `load` and the outputs.
 #[derive(Debug, Clone, Copy)]
-struct Wiring {
+pub struct Wiring {
     /// The p–n conductance entries (p,p), (p,n), (n,p), (n,n).
     el: Conductance,
     /// The temperature unknown.
@@ -122,40 +142,23 @@ pub struct Thermistor {
     p: ThermistorParams,
     /// Temperature at the start of a UIC transient (K).
     t_init: f64,
-    wiring: Option<Wiring>,
     /// Temperature of the last linearisation (for Newton limiting).
     t_last: f64,
-}
-
-fn bad(name: &str, param: &str, value: f64, expected: &str) -> BuildError {
-    BuildError::BadParameter {
-        component: name.into(),
-        param: param.into(),
-        value,
-        expected: expected.into(),
-    }
 }
 
 impl Thermistor {
     /// A thermistor; it starts (with UIC) at the ambient temperature.
     pub fn new(name: &str, p: ThermistorParams) -> Result<Self, BuildError> {
-        let positive = |param: &str, v: f64, what: &str| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(bad(name, param, v, what))
-            }
-        };
-        positive("r25", p.r25, "a positive resistance")?;
-        positive("b", p.b, "a positive B constant")?;
-        positive("cth", p.cth, "a positive heat capacity")?;
-        positive("gth", p.gth, "a positive thermal conductance")?;
-        positive("tamb", p.tamb, "a positive absolute temperature")?;
+        let check = |param: &str, v: f64| check_param(DESCRIPTOR.params, name, param, v);
+        check("r25", p.r25)?;
+        check("b", p.b)?;
+        check("cth", p.cth)?;
+        check("gth", p.gth)?;
+        check("tamb", p.tamb)?;
         Ok(Thermistor {
             name: name.into(),
             p,
             t_init: p.tamb,
-            wiring: None,
             t_last: p.tamb,
         })
     }
@@ -196,34 +199,44 @@ impl Thermistor {
     /// Temperature of an accepted (or converged) solution: the heat content
     /// over `Cth`. Unlike the unknown itself, it is right at `t = 0` of a
     /// UIC transient too (where the unknowns are still zero).
-    fn temperature(&self, v: &View<'_>) -> f64 {
-        v.q(self.wiring.expect("set up").heat, 0) / self.p.cth
+    fn temperature(&self, w: &Wiring, v: &View<'_>) -> f64 {
+        v.q(w.heat, 0) / self.p.cth
     }
+}
 
-    fn voltage(&self, v: &View<'_>) -> f64 {
-        let w = self.wiring.expect("set up");
-        v.across(w.el.a, w.el.b)
+/// From a netlist line's parameters (already checked against the table).
+impl FromParams for Thermistor {
+    const DESCRIPTOR: &'static Descriptor = &DESCRIPTOR;
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let params = ThermistorParams {
+            r25: p.get("r25"),
+            b: p.get("b"),
+            cth: p.get("cth"),
+            gth: p.get("gth"),
+            tamb: p.get("tamb"),
+        };
+        let th = Thermistor::new(name, params)?;
+        Ok(match p.opt("t0") {
+            Some(t0) => th.with_initial_temperature(t0),
+            None => th,
+        })
     }
 }
 
 impl Component for Thermistor {
+    type Wiring = Wiring;
+
+    // 1. Declare: the descriptor says it all.
+    fn descriptor(&self) -> &'static Descriptor {
+        &DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        "ntc-thermistor"
-    }
 
-    // 1. Declare.
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TERMINALS
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        &INTERNALS
-    }
-
-    // 2. Reserve: every matrix entry `load` writes, and the state.
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+    // 2. Wire: reserve every matrix entry `load` writes, and the state, and
+    //    hand them back as the named fields of `Wiring`.
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Wiring, BuildError> {
         let (p, n, t) = (s.terminal(0), s.terminal(1), s.internal(0));
         let el = Conductance::reserve(s, p, n);
         let slots = [s.slot(p, t), s.slot(n, t), s.slot(t, p), s.slot(t, n), s.slot(t, t)];
@@ -234,20 +247,17 @@ impl Component for Thermistor {
         // a nonlinear function of the unknowns is declared with
         // `s.state(name, abstol)` instead.)
         let heat = s.linear_state("heat", self.p.cth * 1e-3, &[(t, self.p.cth)]);
-        self.wiring = Some(Wiring {
+        Ok(Wiring {
             el,
             temp: t,
             slots,
             heat,
-        });
-        self.t_last = self.t_init;
-        Ok(())
+        })
     }
 
     // 3. Load, every Newton iteration: linearise at the present iterate
     //    x0 = (v0, T0) and write G = ∂f/∂x, b = G·x0 − f(x0) for each row f.
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let w = self.wiring.expect("set up");
+    fn load(&mut self, w: &Wiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let th = self.p;
 
         // The expansion point.
@@ -292,50 +302,54 @@ impl Component for Thermistor {
         let dp_dt = v * v * dg_dt;
         let f0 = qdot + th.gth * (t - th.tamb) - p0;
         let df_dt = a0 * th.cth + th.gth - dp_dt;
-        l.add_g(w.slots[2], -dp_dv);
-        l.add_g(w.slots[3], dp_dv);
-        l.add_g(w.slots[4], df_dt);
-        // b_T = ∂f/∂v_p·v_p0 + ∂f/∂v_n·v_n0 + ∂f/∂T·T0 − f0.
-        l.add_b(w.temp, -dp_dv * v + df_dt * t - f0);
+        // G = ∂f/∂x and b = Σ ∂f/∂x·x0 − f0 on the temperature's row.
+        let (vp, vn) = (l.x(w.el.a), l.x(w.el.b));
+        linearized_row(
+            l,
+            w.temp,
+            f0,
+            &[
+                (w.slots[2], -dp_dv, vp),
+                (w.slots[3], dp_dv, vn),
+                (w.slots[4], df_dt, t),
+            ],
+        );
         Ok(())
     }
 
-    // 4. Accept: nothing discrete to commit (the default does nothing).
+    // 4. Hooks: nothing discrete to commit, no events or breakpoints, so
+    //    `HOOKS` keeps its default, `Hooks::NONE`.
 
     fn is_linear(&self) -> bool {
         false
     }
 
-    fn quantities(&self) -> &[QuantityDecl] {
-        &QUANTITIES
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let r = self.resistance(self.temperature(v));
+    fn quantity(&self, w: &Wiring, k: usize, v: &View<'_>) -> f64 {
+        let t = self.temperature(w, v);
+        let r = self.resistance(t);
         match k {
-            0 => self.voltage(v) / r,
+            0 => w.el.across_in(v) / r,
             1 => r,
-            _ => self.temperature(v),
+            _ => t,
         }
     }
 
     /// The electrical power turned into heat. The heat content is not
     /// reported as stored energy: the energy ledger balances electrical
     /// energy, and for it the thermistor is a sink.
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        let u = self.voltage(v);
-        u * u / self.resistance(self.temperature(v))
+    fn dissipated_power(&self, w: &Wiring, v: &View<'_>) -> f64 {
+        let u = w.el.across_in(v);
+        u * u / self.resistance(self.temperature(w, v))
     }
+}
 
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        let p = &self.p;
-        vec![
-            ("r25", p.r25),
-            ("b", p.b),
-            ("cth", p.cth),
-            ("gth", p.gth),
-            ("tamb", p.tamb),
-        ]
-    }
+/// The built-in library plus the thermistor: what a netlist, `rcfsim
+/// components` and the whole command line see.
+pub fn registry() -> Registry {
+    let mut r = Registry::builtin();
+    r.register::<Thermistor>("User components (examples/thermistor.rs)")
+        .expect("'ntc_thermistor' is not a built-in type name");
+    r
 }
 
 // ---------------------------------------------------------------------------
@@ -425,7 +439,24 @@ impl Demo {
     }
 }
 
-pub fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// With arguments: the `rcfsim` command line over [`registry`]. Without:
+/// the demonstration in Rust.
+pub fn main() -> ExitCode {
+    if std::env::args_os().len() > 1 {
+        return rcfsim::cli::main_with(registry());
+    }
+    match demo() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The circuit built in Rust, run to steady state, checked against the
+/// power balance.
+pub fn demo() -> Result<(), Box<dyn std::error::Error>> {
     let demo = Demo::DEFAULT;
     // 50 ms steps for 300 s: the thermal time constant is 9 to 37 s along
     // the way, so 300 s is well past steady state.

@@ -2,20 +2,27 @@
 //! their parameter tables (as text for the terminal, as Markdown for
 //! `docs/components.md`).
 
-use rcfsim_core::param::{ComponentInfo, Default};
-use rcfsim_lib::registry;
+use rcfsim_core::component::{Descriptor, TerminalDecl};
+use rcfsim_core::param::ParamDefault;
+use rcfsim_lib::registry::Entry;
+use rcfsim_lib::Registry;
 use std::fmt::Write;
 
-fn default_text(d: Default) -> String {
+fn default_text(d: ParamDefault) -> String {
     match d {
-        Default::Value(v) if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) => format!("{v:e}"),
-        Default::Value(v) => format!("{v}"),
-        Default::Required => "required".into(),
-        Default::Unset => "-".into(),
+        ParamDefault::Value(v) if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) => format!("{v:e}"),
+        ParamDefault::Value(v) => format!("{v}"),
+        ParamDefault::Required => "required".into(),
+        ParamDefault::Unset => "-".into(),
     }
 }
 
-fn usage(info: &ComponentInfo) -> String {
+/// ` (with heat=1)` for a conditional terminal.
+fn condition_text(t: &TerminalDecl) -> String {
+    t.condition.map(|f| format!(" (with {f}=1)")).unwrap_or_default()
+}
+
+fn usage(info: &Descriptor) -> String {
     let nodes: Vec<String> = info.terminals.iter().map(|t| t.usage_name()).collect();
     match info.letter {
         Some('K') => "Kname L1 L2 k".into(),
@@ -32,20 +39,16 @@ fn usage(info: &ComponentInfo) -> String {
 }
 
 /// One line per type.
-pub fn list() -> String {
+pub fn list(registry: &Registry) -> String {
     let mut s = String::new();
-    let w = registry::entries()
-        .iter()
-        .map(|e| e.info.type_name.len())
-        .max()
-        .unwrap_or(0);
-    for (k, (group, entries)) in registry::grouped().into_iter().enumerate() {
+    let w = registry.type_names().map(str::len).max().unwrap_or(0);
+    for (k, (group, entries)) in registry.sections().into_iter().enumerate() {
         if k > 0 {
             s.push('\n');
         }
         let _ = writeln!(s, "# {group}");
         for e in entries {
-            let i = e.info;
+            let i = e.descriptor;
             let letter = i.letter.map(|l| l.to_string()).unwrap_or_else(|| "A".into());
             let _ = writeln!(s, "{:<w$} {:<2} {}", i.type_name, letter, i.doc);
         }
@@ -53,16 +56,20 @@ pub fn list() -> String {
     s
 }
 
-/// One type in full, or `None` if unknown.
-pub fn show(name: &str) -> Option<String> {
-    let e = registry::find(name).or_else(|| {
+/// The type named `name`, or with SPICE letter `name`.
+pub fn find<'r>(registry: &'r Registry, name: &str) -> Option<&'r Entry> {
+    registry.find(name).or_else(|| {
         let mut c = name.chars();
         match (c.next(), c.next()) {
-            (Some(l), None) => registry::by_letter(l),
+            (Some(l), None) => registry.by_letter(l),
             _ => None,
         }
-    })?;
-    let i = e.info;
+    })
+}
+
+/// One type in full, or `None` if unknown.
+pub fn show(registry: &Registry, name: &str) -> Option<String> {
+    let i = find(registry, name)?.descriptor;
     let mut s = String::new();
     let _ = writeln!(s, "{}: {}", i.type_name, i.doc);
     let _ = writeln!(s, "usage: {}", usage(i));
@@ -75,7 +82,7 @@ pub fn show(name: &str) -> Option<String> {
             t.domain.name(),
             t.domain.across_unit(),
             t.domain.through_unit(),
-            if t.optional { " (optional)" } else { "" }
+            condition_text(t)
         );
     }
     if !i.params.is_empty() {
@@ -107,15 +114,18 @@ pub fn show(name: &str) -> Option<String> {
 }
 
 /// The Markdown reference (`docs/components.md`).
-pub fn markdown() -> String {
+pub fn markdown(registry: &Registry) -> String {
     let mut s = String::from(
         "# Components\n\nGenerated from the parameter tables by `rcfsim components --markdown`; \
          a test keeps this file equal to that output.\n\n",
     );
-    let groups = registry::grouped();
+    let groups = registry.sections();
     let _ = writeln!(s, "Sections:\n");
     for (group, entries) in &groups {
-        let names: Vec<String> = entries.iter().map(|e| format!("`{}`", e.info.type_name)).collect();
+        let names: Vec<String> = entries
+            .iter()
+            .map(|e| format!("`{}`", e.descriptor.type_name))
+            .collect();
         let _ = writeln!(s, "- **{group}**: {}", names.join(", "));
     }
     s.push('\n');
@@ -124,7 +134,7 @@ pub fn markdown() -> String {
         .flat_map(|(group, entries)| entries.iter().map(move |e| (*group, *e)))
     {
         let (group, e) = e;
-        let i = e.info;
+        let i = e.descriptor;
         let _ = writeln!(
             s,
             "## `{}`\n\n*{group}.* {}\n\n```text\n{}\n```\n",
@@ -134,8 +144,7 @@ pub fn markdown() -> String {
         );
         let _ = writeln!(s, "| terminal | domain |\n| --- | --- |");
         for t in i.terminals {
-            let opt = if t.optional { " (optional)" } else { "" };
-            let _ = writeln!(s, "| `{}` | {}{opt} |", t.name, t.domain.name());
+            let _ = writeln!(s, "| `{}` | {}{} |", t.name, t.domain.name(), condition_text(t));
         }
         if !i.params.is_empty() {
             let _ = writeln!(

@@ -10,5 +10,6 @@ pub use rcfsim_core as core;
 pub use rcfsim_lib as lib;
 
 pub mod catalogue;
+pub mod cli;
 pub mod output;
 pub mod run;

@@ -6,6 +6,7 @@ use rcfsim_core::error::SimError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::record::{Column, Sink};
 use rcfsim_core::sim::Simulator;
+use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
 use rcfsim_netlist::SourceMap;
 use std::io::IsTerminal;
@@ -52,12 +53,12 @@ pub struct Overrides {
     pub energy: bool,
 }
 
-fn load(deck: &Path) -> Result<(Elaborated, SourceMap), Failure> {
+fn load(deck: &Path, registry: &Registry) -> Result<(Elaborated, SourceMap), Failure> {
     let mut map = SourceMap::new();
     if !deck.exists() {
         return Err(Failure::Input(format!("{}: no such file", deck.display())));
     }
-    let el = elaborate::load(deck, &mut map).map_err(|e| Failure::Input(e.render(&map)))?;
+    let el = elaborate::load(deck, &mut map, registry).map_err(|e| Failure::Input(e.render(&map)))?;
     el.check().map_err(|e| Failure::Input(e.render(&map)))?;
     Ok((el, map))
 }
@@ -75,8 +76,8 @@ pub struct Prepared {
 }
 
 /// Parse, elaborate, check and build a deck.
-pub fn prepare(deck: &Path, ov: &Overrides) -> Result<Prepared, Failure> {
-    let (mut el, map) = load(deck)?;
+pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepared, Failure> {
+    let (mut el, map) = load(deck, registry)?;
     if !ov.quiet {
         for w in &el.warnings {
             eprintln!("warning: {}: {w}", deck.display());
@@ -169,8 +170,8 @@ fn a_element_alias(sim: &rcfsim_core::Simulator, item: &str) -> String {
 }
 
 /// `rcfsim check`: a one-screen summary.
-pub fn check(deck: &Path) -> Result<String, Failure> {
-    let p = prepare(deck, &Overrides::default())?;
+pub fn check(deck: &Path, registry: &Registry) -> Result<String, Failure> {
+    let p = prepare(deck, &Overrides::default(), registry)?;
     let s = p.sim.summary();
     let mut out = format!("{}: {}\n", deck.display(), p.deck.title);
     out += "nodes:";
@@ -254,9 +255,15 @@ impl Sink for Progress<'_> {
 }
 
 /// `rcfsim run`.
-pub fn run(deck: &Path, out: Option<&PathBuf>, format: Format, ov: &Overrides) -> Result<(), Failure> {
+pub fn run(
+    deck: &Path,
+    out: Option<&PathBuf>,
+    format: Format,
+    ov: &Overrides,
+    registry: &Registry,
+) -> Result<(), Failure> {
     let quiet = ov.quiet;
-    let mut p = prepare(deck, ov)?;
+    let mut p = prepare(deck, ov, registry)?;
     let target = Target::open(out.map(|p| p.as_path())).map_err(|e| {
         Failure::Input(format!(
             "{}: cannot write: {e}",

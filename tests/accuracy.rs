@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
-use rcfsim::core::component::{Accept, Load, Setup, TerminalDecl};
+use rcfsim::core::component::Accept;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
@@ -351,7 +351,7 @@ fn switch_interrupting_an_inductor_rings_only_with_trapezoidal() {
         c.add(VoltageSource::dc("V1", 1.0).unwrap(), &["in", "0"]).unwrap();
         c.add(Resistor::new("R1", 1.0).unwrap(), &["in", "a"]).unwrap();
         c.add(Inductor::new("L1", 1e-3, None).unwrap(), &["a", "b"]).unwrap();
-        c.add(TimeSwitch::new("S1", 1e-3, 1e6, None, Some(1e-3)), &["b", "0"])
+        c.add(TimeSwitch::new("S1", 1e-3, 1e6, None, Some(1e-3)).unwrap(), &["b", "0"])
             .unwrap();
         let mut sim = c
             .build(Options {
@@ -443,27 +443,33 @@ struct StepLog {
     times: Arc<Mutex<Vec<f64>>>,
 }
 
+impl StepLog {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
+        type_name: "steplog",
+        ..Descriptor::EMPTY
+    };
+    fn accept_step(&mut self, _w: &(), a: &mut Accept<'_>) {
+        self.times.lock().unwrap().push(a.view().time());
+    }
+}
+
 impl Component for StepLog {
+    type Wiring = ();
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        ..Hooks::NONE
+    };
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         "steplog"
     }
-    fn type_name(&self) -> &'static str {
-        "steplog"
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &[]
-    }
-    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
+    fn setup(&self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
         Ok(())
     }
-    fn load(&mut self, _l: &mut Load<'_>) -> Result<(), ComponentError> {
+    fn load(&mut self, _w: &(), _l: &mut Load<'_>) -> Result<(), ComponentError> {
         Ok(())
-    }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        self.times.lock().unwrap().push(a.view().time());
     }
 }
 

@@ -6,6 +6,7 @@ use rcfsim::lib::battery::Battery;
 use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim::lib::thermal::{HeatCapacitor, TemperatureSource};
+use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
 use std::path::{Path, PathBuf};
 
@@ -366,7 +367,8 @@ fn shepherd_and_unnewehr_follow_their_equations() {
 /// falls, about `(di/dt)/ki` (0.01 A/s over ki = 5 A/(V·s): 2 mV).
 #[test]
 fn cc_cv_charge_hands_over_without_chatter() {
-    let mut p = prepare(&deck("cc_cv_charge.cir"), &Overrides::default()).unwrap_or_else(|f| panic!("{}", f.message()));
+    let mut p = prepare(&deck("cc_cv_charge.cir"), &Overrides::default(), &Registry::builtin())
+        .unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
     let mut s = MemorySink::default();
     p.sim.tran(&spec, &p.columns, &mut s).unwrap();
@@ -429,8 +431,12 @@ fn bad_parameters_are_errors() {
 /// relative); the load's switch adds 1 µΩ: 1e-4.
 #[test]
 fn internal_resistance_deck_recovers_the_table() {
-    let mut p =
-        prepare(&deck("internal_resistance.cir"), &Overrides::default()).unwrap_or_else(|f| panic!("{}", f.message()));
+    let mut p = prepare(
+        &deck("internal_resistance.cir"),
+        &Overrides::default(),
+        &Registry::builtin(),
+    )
+    .unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
     let mut s = MemorySink::default();
     p.sim.tran(&spec, &p.columns, &mut s).unwrap();

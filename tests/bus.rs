@@ -3,6 +3,7 @@
 //! measured on the real bus and against conservation of energy.
 
 use rcfsim::core::prelude::*;
+use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
 use std::path::Path;
 
@@ -48,7 +49,7 @@ fn flagship_bus_fuel_economy_energy_balance_and_soc() {
         quiet: true,
         ..Overrides::default()
     };
-    let mut p = prepare(&deck, &ov).unwrap_or_else(|f| panic!("{}", f.message()));
+    let mut p = prepare(&deck, &ov, &Registry::builtin()).unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().unwrap();
     let mut s = MemorySink::default();
     p.sim.tran(&spec, &p.columns, &mut s).unwrap();

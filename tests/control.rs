@@ -3,7 +3,7 @@
 use rcfsim::core::param::ParamValues;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::driver::Driver;
-use rcfsim::lib::signals::{Step, Transducer};
+use rcfsim::lib::signals::{Ramp, Sum, Transducer};
 use rcfsim::lib::translational::{Mass, TDamper};
 
 const M: f64 = 19500.0;
@@ -12,7 +12,7 @@ const TF: f64 = 0.5;
 
 fn driver(kp: f64, ki: f64) -> Driver {
     let p = ParamValues::resolve_with_text(
-        Driver::INFO.params,
+        Driver::DESCRIPTOR.params,
         "D1",
         &[("m", M), ("r", R), ("kp", kp), ("ki", ki), ("tf", TF)],
         &[],
@@ -32,28 +32,23 @@ fn bus(kp: f64, ki: f64, c: f64) -> Circuit {
     let mut k = Circuit::new();
     for (i, (t0, a)) in RAMPS.iter().enumerate() {
         k.add(
-            Step::ramp(&format!("R{i}"), *t0, 100.0, 0.0, a * 100.0),
+            Ramp::new(&format!("R{i}"), *t0, 100.0, 0.0, a * 100.0).unwrap(),
             &[&format!("r{i}")],
         )
         .unwrap();
     }
-    k.add(rcfsim::lib::signals::Linear::sum("S01", 1.0, 1.0), &["r0", "r1", "s01"])
+    k.add(Sum::new("S01", 1.0, 1.0).unwrap(), &["r0", "r1", "s01"]).unwrap();
+    k.add(Sum::new("S23", 1.0, 1.0).unwrap(), &["r2", "r3", "s23"]).unwrap();
+    k.add(Sum::new("Vref", 1.0, 1.0).unwrap(), &["s01", "s23", "vref"])
         .unwrap();
-    k.add(rcfsim::lib::signals::Linear::sum("S23", 1.0, 1.0), &["r2", "r3", "s23"])
-        .unwrap();
-    k.add(
-        rcfsim::lib::signals::Linear::sum("Vref", 1.0, 1.0),
-        &["s01", "s23", "vref"],
-    )
-    .unwrap();
     k.add(driver(kp, ki), &["vref", "v", "trac", "brk"]).unwrap();
     k.add(
-        Transducer::new("Ft", &Transducer::FORCE_ACTUATOR, 1.0 / R),
+        Transducer::new("Ft", Transducer::FORCE_ACTUATOR, 1.0 / R).unwrap(),
         &["trac", "0", "body"],
     )
     .unwrap();
     k.add(
-        Transducer::new("Fb", &Transducer::FORCE_ACTUATOR, 1.0 / R),
+        Transducer::new("Fb", Transducer::FORCE_ACTUATOR, 1.0 / R).unwrap(),
         &["brk", "body", "0"],
     )
     .unwrap();
@@ -61,8 +56,11 @@ fn bus(kp: f64, ki: f64, c: f64) -> Circuit {
     if c > 0.0 {
         k.add(TDamper::new("Loss", c).unwrap(), &["body", "0"]).unwrap();
     }
-    k.add(Transducer::new("Vs", &Transducer::VELOCITY_SENSOR, 1.0), &["body", "v"])
-        .unwrap();
+    k.add(
+        Transducer::new("Vs", Transducer::VELOCITY_SENSOR, 1.0).unwrap(),
+        &["body", "v"],
+    )
+    .unwrap();
     k
 }
 
@@ -179,8 +177,13 @@ fn ems(extra: &[(&str, f64)], strategy: &str) -> rcfsim::lib::energy_management:
         ("p_off", 5e3),
     ];
     nums.extend_from_slice(extra);
-    let p =
-        ParamValues::resolve_with_text(Ems::INFO.params, "E", &nums, &[("strategy", strategy.to_string())]).unwrap();
+    let p = ParamValues::resolve_with_text(
+        Ems::DESCRIPTOR.params,
+        "E",
+        &nums,
+        &[("strategy", strategy.to_string())],
+    )
+    .unwrap();
     Ems::from_params("E", &p).unwrap()
 }
 
@@ -193,14 +196,15 @@ fn ems(extra: &[(&str, f64)], strategy: &str) -> rcfsim::lib::energy_management:
 /// (hysteresis). Exact to 1e-9 at the output points (algebraic).
 #[test]
 fn power_follower_references() {
-    use rcfsim::lib::signals::{Constant, Step};
+    use rcfsim::lib::signals::Constant;
     let mut c = Circuit::new();
-    c.add(Step::ramp("Up", 0.0, 10.0, -20e3, 220e3), &["up"]).unwrap();
-    c.add(Step::ramp("Down", 10.0, 10.0, 0.0, -220e3), &["down"]).unwrap();
-    c.add(rcfsim::lib::signals::Linear::sum("P", 1.0, 1.0), &["up", "down", "p"])
+    c.add(Ramp::new("Up", 0.0, 10.0, -20e3, 220e3).unwrap(), &["up"])
         .unwrap();
-    c.add(Constant::new("Soc", 0.60), &["soc"]).unwrap();
-    c.add(Constant::new("W", 160.0), &["w"]).unwrap();
+    c.add(Ramp::new("Down", 10.0, 10.0, 0.0, -220e3).unwrap(), &["down"])
+        .unwrap();
+    c.add(Sum::new("P", 1.0, 1.0).unwrap(), &["up", "down", "p"]).unwrap();
+    c.add(Constant::new("Soc", 0.60).unwrap(), &["soc"]).unwrap();
+    c.add(Constant::new("W", 160.0).unwrap(), &["w"]).unwrap();
     c.add(ems(&[("k_soc", 100e3)], "follower"), &["p", "soc", "w", "wref", "tref"])
         .unwrap();
     let mut sim = c.build(Options::default()).unwrap();
@@ -248,14 +252,13 @@ fn power_follower_references() {
 /// only 0.65 again).
 #[test]
 fn thermostat_references() {
-    use rcfsim::lib::signals::{Constant, Step};
+    use rcfsim::lib::signals::Constant;
     let mut c = Circuit::new();
-    c.add(Step::ramp("S1", 0.0, 10.0, 0.65, -0.1), &["s1"]).unwrap();
-    c.add(Step::ramp("S2", 10.0, 10.0, 0.0, 0.1), &["s2"]).unwrap();
-    c.add(rcfsim::lib::signals::Linear::sum("Soc", 1.0, 1.0), &["s1", "s2", "soc"])
-        .unwrap();
-    c.add(Constant::new("P", 0.0), &["p"]).unwrap();
-    c.add(Constant::new("W", 150.0), &["w"]).unwrap();
+    c.add(Ramp::new("S1", 0.0, 10.0, 0.65, -0.1).unwrap(), &["s1"]).unwrap();
+    c.add(Ramp::new("S2", 10.0, 10.0, 0.0, 0.1).unwrap(), &["s2"]).unwrap();
+    c.add(Sum::new("Soc", 1.0, 1.0).unwrap(), &["s1", "s2", "soc"]).unwrap();
+    c.add(Constant::new("P", 0.0).unwrap(), &["p"]).unwrap();
+    c.add(Constant::new("W", 150.0).unwrap(), &["w"]).unwrap();
     c.add(
         ems(&[("p_set", 60e3)], "thermostat"),
         &["p", "soc", "w", "wref", "tref"],

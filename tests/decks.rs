@@ -2,6 +2,7 @@
 //! checks, builds, and runs its first 100 output steps without error.
 
 use rcfsim::core::record::NullSink;
+use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
 use std::path::{Path, PathBuf};
 
@@ -23,8 +24,8 @@ fn every_example_deck_checks_and_starts() {
     all.sort();
     assert!(all.len() >= 14, "{} decks", all.len());
     for deck in all {
-        let mut p =
-            prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{}: {}", deck.display(), f.message()));
+        let mut p = prepare(&deck, &Overrides::default(), &Registry::builtin())
+            .unwrap_or_else(|f| panic!("{}: {}", deck.display(), f.message()));
         if let Some((mut spec, _)) = p.deck.analyses.tran.clone() {
             spec.stop = spec.stop.min(100.0 * spec.step);
             p.sim

@@ -4,7 +4,7 @@
 fn components_md_is_the_generated_reference() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/components.md");
     let on_disk = std::fs::read_to_string(path).unwrap();
-    let generated = rcfsim::catalogue::markdown();
+    let generated = rcfsim::catalogue::markdown(&rcfsim::lib::Registry::builtin());
     assert!(
         on_disk == generated,
         "docs/components.md is stale: regenerate it with `cargo run -- components --markdown > docs/components.md`"
@@ -13,18 +13,18 @@ fn components_md_is_the_generated_reference() {
 
 #[test]
 fn every_registered_type_is_in_the_reference() {
-    let md = rcfsim::catalogue::markdown();
-    for e in rcfsim::lib::registry::entries() {
+    let md = rcfsim::catalogue::markdown(&rcfsim::lib::Registry::builtin());
+    for e in rcfsim::lib::Registry::builtin().entries() {
         assert!(
-            md.contains(&format!("## `{}`", e.info.type_name)),
+            md.contains(&format!("## `{}`", e.descriptor.type_name)),
             "{}",
-            e.info.type_name
+            e.descriptor.type_name
         );
-        for p in e.info.params {
+        for p in e.descriptor.params {
             assert!(
                 md.contains(&format!("| `{}` |", p.name)),
                 "{}.{}",
-                e.info.type_name,
+                e.descriptor.type_name,
                 p.name
             );
         }

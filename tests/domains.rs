@@ -56,7 +56,7 @@ const MB: f64 = 1e-5;
 fn dc_motor() -> Circuit {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 12.0).unwrap(), &["a", "0"]).unwrap();
-    c.add(DcMachine::new("M1", MR, ML, MK, MJ, MB), &["a", "0", "shaft"])
+    c.add(DcMachine::new("M1", MR, ML, MK, MJ, MB).unwrap(), &["a", "0", "shaft"])
         .unwrap();
     c
 }
@@ -181,7 +181,7 @@ fn gear_loses_power_in_the_direction_it_flows() {
     // Forward: 100 rad/s imposed at a, damper 0.5 at b.
     let mut c = Circuit::new();
     c.add(SpeedSource::new("W1", 100.0), &["a", "0"]).unwrap();
-    c.add(Gear::new("G1", 4.0, 0.9), &["a", "b"]).unwrap();
+    c.add(Gear::new("G1", 4.0, 0.9).unwrap(), &["a", "b"]).unwrap();
     c.add(Damper::new("D1", 0.5).unwrap(), &["b", "0"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
@@ -193,7 +193,7 @@ fn gear_loses_power_in_the_direction_it_flows() {
     // Reverse: 10 N·m into b, damper 0.01 at a.
     let mut c = Circuit::new();
     c.add(TorqueSource::new("T1", 10.0), &["0", "b"]).unwrap();
-    c.add(Gear::new("G1", 4.0, 0.9), &["a", "b"]).unwrap();
+    c.add(Gear::new("G1", 4.0, 0.9).unwrap(), &["a", "b"]).unwrap();
     c.add(Damper::new("D1", 0.01).unwrap(), &["a", "0"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
@@ -211,15 +211,15 @@ fn gear_power_reversal_closes_the_energy_balance() {
     use rcfsim::lib::rotational::{Damper, Gear, Inertia};
     use rcfsim::lib::signals::{Step, Transducer};
     let mut c = Circuit::new();
-    c.add(Step::new("S1", 0.5, 5.0, 0.0), &["u"]).unwrap();
+    c.add(Step::new("S1", 0.5, 5.0, 0.0).unwrap(), &["u"]).unwrap();
     c.add(
-        Transducer::new("T1", &Transducer::TORQUE_ACTUATOR, 1.0),
+        Transducer::new("T1", Transducer::TORQUE_ACTUATOR, 1.0).unwrap(),
         &["u", "0", "a"],
     )
     .unwrap();
     c.add(Inertia::new("Ja", 0.01, None).unwrap(), &["a"]).unwrap();
     c.add(Damper::new("Da", 0.02).unwrap(), &["a", "0"]).unwrap();
-    c.add(Gear::new("G1", 3.0, 0.85), &["a", "b"]).unwrap();
+    c.add(Gear::new("G1", 3.0, 0.85).unwrap(), &["a", "b"]).unwrap();
     c.add(Inertia::new("Jb", 0.5, None).unwrap(), &["b"]).unwrap();
     let mut sim = c
         .build(Options {
@@ -257,8 +257,11 @@ fn heating_resistor_reaches_the_electro_thermal_steady_state() {
     let build = || {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("V1", 10.0).unwrap(), &["a", "0"]).unwrap();
-        c.add(HeatingResistor::new("R1", 10.0, alpha, 293.15), &["a", "0", "hot"])
-            .unwrap();
+        c.add(
+            HeatingResistor::new("R1", 10.0, alpha, 293.15).unwrap(),
+            &["a", "0", "hot"],
+        )
+        .unwrap();
         c.add(HeatCapacitor::new("C1", 50.0, Some(293.15)).unwrap(), &["hot"])
             .unwrap();
         c.add(Convection::new("H1", 0.5).unwrap(), &["hot", "amb"]).unwrap();
@@ -296,8 +299,8 @@ fn friction_brake_stops_an_inertia() {
     use rcfsim::lib::signals::Constant;
     let mut c = Circuit::new();
     c.add(Inertia::new("J1", 2.0, Some(50.0)).unwrap(), &["w"]).unwrap();
-    c.add(Constant::new("Cmd", 1.0), &["u"]).unwrap();
-    c.add(Brake::new("B1", 10.0, 0.1), &["w", "u"]).unwrap();
+    c.add(Constant::new("Cmd", 1.0).unwrap(), &["u"]).unwrap();
+    c.add(Brake::new("B1", 10.0, 0.1).unwrap(), &["w", "u"]).unwrap();
     let mut sim = c
         .build(Options {
             energy: true,
@@ -355,14 +358,14 @@ fn map_machine_power_balance_and_limits() {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("V1", 300.0).unwrap(), &["bus", "0"]).unwrap();
         c.add(SpeedSource::new("W1", 100.0), &["shaft", "0"]).unwrap();
-        c.add(Constant::new("Cmd", cmd), &["cmd"]).unwrap();
+        c.add(Constant::new("Cmd", cmd).unwrap(), &["cmd"]).unwrap();
         c.add(m, &["bus", "0", "shaft", "cmd"]).unwrap();
         let mut sim = c.build(Options::default()).unwrap();
         sim.op().unwrap();
         let q = |n: &str| sim.probe(&sim.column(n).unwrap());
         (q("m1.torque"), q("m1.p_elec"), q("i(v1)"))
     };
-    let m = || MapMachine::new("M1", 200.0, 50e3, 0.9);
+    let m = || MapMachine::new("M1", 200.0, 50e3, 0.9).unwrap();
     let (tau, pe, iv) = run(m(), 50.0);
     assert!(
         (tau - 50.0).abs() < 1e-9 && (pe - 5000.0 / 0.9).abs() < 1e-6,
@@ -374,7 +377,7 @@ fn map_machine_power_balance_and_limits() {
         (tau + 50.0).abs() < 1e-9 && (pe + 5000.0 * 0.9).abs() < 1e-6,
         "generating: {tau} {pe}"
     );
-    let (tau, _, _) = run(MapMachine::new("M1", 200.0, 10e3, 0.9), 150.0);
+    let (tau, _, _) = run(MapMachine::new("M1", 200.0, 10e3, 0.9).unwrap(), 150.0);
     assert!(
         (tau - 100.0).abs() < 1e-9,
         "field weakening: limit p_max/ω = 100 N·m, got {tau}"
@@ -385,7 +388,7 @@ fn map_machine_power_balance_and_limits() {
         .table2("speed_rad_s", "torque_nm", "efficiency")
         .unwrap();
     let eta = map.eval(100.0, 50.0).0;
-    let (_, pe, _) = run(MapMachine::new("M1", 200.0, 50e3, 0.9).with_map(map), 50.0);
+    let (_, pe, _) = run(MapMachine::new("M1", 200.0, 50e3, 0.9).unwrap().with_map(map), 50.0);
     assert!(eta > 0.7 && eta < 1.0, "{eta}");
     assert!((pe - 5000.0 / eta).abs() < 1e-6, "map: {pe} vs {}", 5000.0 / eta);
 }
@@ -400,7 +403,8 @@ fn ideal_dcdc_balances_power_with_its_efficiency() {
     use rcfsim::lib::electrical::sources::VoltageSource;
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 400.0).unwrap(), &["hv", "0"]).unwrap();
-    c.add(IdealDcDc::new("K1", 0.5, 0.98), &["hv", "0", "lv", "0"]).unwrap();
+    c.add(IdealDcDc::new("K1", 0.5, 0.98).unwrap(), &["hv", "0", "lv", "0"])
+        .unwrap();
     c.add(Resistor::new("R1", 10.0).unwrap(), &["lv", "0"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
@@ -418,7 +422,8 @@ fn ideal_dcdc_balances_power_with_its_efficiency() {
     );
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 200.0).unwrap(), &["lv", "0"]).unwrap();
-    c.add(IdealDcDc::new("K1", 0.5, 0.98), &["hv", "0", "lv", "0"]).unwrap();
+    c.add(IdealDcDc::new("K1", 0.5, 0.98).unwrap(), &["hv", "0", "lv", "0"])
+        .unwrap();
     c.add(Resistor::new("R1", 20.0).unwrap(), &["hv", "0"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();

@@ -29,8 +29,11 @@ fn rlc_with_switch_closes_its_energy_balance() {
     c.add(Inductor::new("L1", 1e-3, None).unwrap(), &["a", "b"]).unwrap();
     c.add(Capacitor::new("C1", 1e-6, None).unwrap(), &["b", "0"]).unwrap();
     c.add(Resistor::new("R2", 100.0).unwrap(), &["b", "s"]).unwrap();
-    c.add(TimeSwitch::new("S1", 1.0, 1e6, None, Some(1.5e-4)), &["s", "0"])
-        .unwrap();
+    c.add(
+        TimeSwitch::new("S1", 1.0, 1e6, None, Some(1.5e-4)).unwrap(),
+        &["s", "0"],
+    )
+    .unwrap();
     let mut sim = c
         .build(Options {
             energy: true,
@@ -57,8 +60,11 @@ fn dc_motor_drive_closes_its_energy_balance() {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["bat", "0"]).unwrap();
     c.add(Resistor::new("Rs", 0.2).unwrap(), &["bat", "a"]).unwrap();
-    c.add(DcMachine::new("M1", 0.5, 2e-3, 0.12, 2e-4, 1e-5), &["a", "0", "shaft"])
-        .unwrap();
+    c.add(
+        DcMachine::new("M1", 0.5, 2e-3, 0.12, 2e-4, 1e-5).unwrap(),
+        &["a", "0", "shaft"],
+    )
+    .unwrap();
     c.add(Inertia::new("Jl", 1e-3, None).unwrap(), &["shaft"]).unwrap();
     c.add(Damper::new("Dl", 5e-4).unwrap(), &["shaft", "0"]).unwrap();
     let mut sim = c

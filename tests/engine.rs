@@ -7,7 +7,7 @@ use common::*;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::engine::Engine;
 use rcfsim::lib::rotational::{Damper, Inertia, SpeedSource};
-use rcfsim::lib::signals::{Constant, Step};
+use rcfsim::lib::signals::{Constant, Ramp, Step};
 
 fn data(f: &str) -> String {
     format!("{}/netlists/data/{f}", env!("CARGO_MANIFEST_DIR"))
@@ -22,7 +22,7 @@ fn ci171(extra: &[(&str, f64)]) -> Engine {
         ("fuel_map", data("engine_map_FC_CI171.csv")),
         ("wot", data("engine_max_torque_FC_CI171.csv")),
     ];
-    let p = ParamValues::resolve_with_text(Engine::INFO.params, "E1", &nums, &texts).unwrap();
+    let p = ParamValues::resolve_with_text(Engine::DESCRIPTOR.params, "E1", &nums, &texts).unwrap();
     Engine::from_params("E1", &p).unwrap()
 }
 
@@ -47,7 +47,7 @@ const W1600: f64 = 167.55161; // 1600 rpm, a grid speed of the CI171 tables
 fn lag_circuit() -> Circuit {
     let mut c = Circuit::new();
     c.add(SpeedSource::new("W", W1600), &["shaft", "0"]).unwrap();
-    c.add(Step::new("Cmd", 0.5, 100.0, 500.0), &["cmd"]).unwrap();
+    c.add(Step::new("Cmd", 0.5, 100.0, 500.0).unwrap(), &["cmd"]).unwrap();
     c.add(ci171(&[]), &["shaft", "cmd"]).unwrap();
     c
 }
@@ -96,7 +96,7 @@ fn wot_closed_throttle_and_power_limits() {
     ] {
         let mut c = Circuit::new();
         c.add(SpeedSource::new("W", W1600), &["shaft", "0"]).unwrap();
-        c.add(Constant::new("Cmd", cmd), &["cmd"]).unwrap();
+        c.add(Constant::new("Cmd", cmd).unwrap(), &["cmd"]).unwrap();
         let mut extra = vec![("trq_scale", s)];
         if p_max.is_finite() {
             extra.push(("p_max", p_max));
@@ -151,7 +151,7 @@ fn fuel_rate_and_cumulative_fuel_from_the_map() {
     for (w, t, rate, eff) in [(W1600, grid_t, g[ifu], Some(g[ie])), (w, t, blend, None)] {
         let mut c = Circuit::new();
         c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
-        c.add(Constant::new("Cmd", t), &["cmd"]).unwrap();
+        c.add(Constant::new("Cmd", t).unwrap(), &["cmd"]).unwrap();
         c.add(ci171(&[]), &["shaft", "cmd"]).unwrap();
         let mut sim = c.build(Options::default()).unwrap();
         let cols: Vec<_> = ["e1.fuel", "e1.fuel_rate", "e1.efficiency"]
@@ -182,7 +182,7 @@ fn fuel_rate_and_cumulative_fuel_from_the_map() {
             ("wot", data("engine_max_torque_FC_CI171.csv")),
             ("z_unit", "g/kWh".to_string()),
         ];
-        let p = ParamValues::resolve_with_text(Engine::INFO.params, "E2", &[], &texts).unwrap();
+        let p = ParamValues::resolve_with_text(Engine::DESCRIPTOR.params, "E2", &[], &texts).unwrap();
         Engine::from_params("E2", &p).unwrap()
     };
     let r = e.fuel_rate(W1600, grid_t);
@@ -197,7 +197,8 @@ fn fuel_rate_and_cumulative_fuel_from_the_map() {
 #[test]
 fn engine_energy_balance_closes() {
     let mut c = Circuit::new();
-    c.add(Step::ramp("Cmd", 0.0, 5.0, 50.0, 400.0), &["cmd"]).unwrap();
+    c.add(Ramp::new("Cmd", 0.0, 5.0, 50.0, 400.0).unwrap(), &["cmd"])
+        .unwrap();
     c.add(ci171(&[("j", 2.251), ("t", 0.5)]), &["shaft", "cmd"]).unwrap();
     c.add(Inertia::new("Jl", 3.0, None).unwrap(), &["shaft"]).unwrap();
     c.add(Damper::new("D", 2.0).unwrap(), &["shaft", "0"]).unwrap();

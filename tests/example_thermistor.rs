@@ -157,19 +157,56 @@ fn trajectory_matches_scalar_ode() {
 }
 
 #[test]
-fn parameters_are_checked_and_reported() {
+fn parameters_are_checked_against_the_descriptor() {
     let mut p = Demo::DEFAULT.th;
     let th = Thermistor::new("TH1", p).unwrap();
-    assert_eq!(th.param("b"), Some(3950.0));
+    assert_eq!(th.descriptor().type_name, "ntc_thermistor");
     assert!((th.resistance(thermistor::T25) - 1e4).abs() < 1e-9);
     assert!(!th.is_linear());
     p.cth = 0.0;
-    assert!(Thermistor::new("TH1", p).is_err());
+    let e = Thermistor::new("TH1", p).unwrap_err().to_string();
+    assert!(e.contains("cth") && e.contains("positive"), "{e}");
 }
 
 #[test]
-fn example_main_runs() {
-    thermistor::main().expect("the example passes its own check");
+fn example_demo_runs() {
+    thermistor::demo().expect("the example passes its own check");
+}
+
+/// The user's component from a netlist, through the command line's library
+/// entry point over the extended registry: the final temperature of
+/// `examples/thermistor.cir` is the root of the steady-state power balance
+/// (closed form of the divider, bisection), within 1e-6 K — the same bound
+/// the Rust demonstration meets (300 s is over 30 hot time constants).
+#[test]
+fn netlist_runs_through_the_cli_with_the_registered_component() {
+    let dir = std::env::temp_dir().join(format!("rcfsim-thermistor-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("th.csv");
+    let deck = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/thermistor.cir");
+    let code = rcfsim::cli::run_args(
+        &thermistor::registry(),
+        ["rcfsim", "run", deck, "-o", out.to_str().unwrap(), "--quiet"],
+    );
+    assert_eq!(code, std::process::ExitCode::SUCCESS);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, ["time", "th1.temperature", "th1.r", "th1.i", "v(mid)"]);
+    let last: Vec<f64> = lines.last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(last[0], 300.0);
+    let t_ss = Demo::DEFAULT.steady_state_temperature();
+    assert!((last[1] - t_ss).abs() < 1e-6, "{} K vs {t_ss} K", last[1]);
+    // The built-in registry does not know the type: a located error, exit 2.
+    let code = rcfsim::cli::run_args(
+        &rcfsim::lib::Registry::builtin(),
+        ["rcfsim", "run", deck, "-o", out.to_str().unwrap(), "--quiet"],
+    );
+    assert_eq!(code, std::process::ExitCode::from(2));
+    // The catalogue lists it, from its descriptor.
+    let shown = rcfsim::catalogue::show(&thermistor::registry(), "ntc_thermistor").unwrap();
+    assert!(shown.contains("r25") && shown.contains("temperature"), "{shown}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

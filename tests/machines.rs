@@ -17,7 +17,7 @@ const M: (f64, f64, f64, f64, f64, f64) = (0.05, 0.3e-3, 0.6e-3, 0.08, 4.0, 0.05
 
 fn pmsm() -> Pmsm {
     let (rs, ld, lq, psi, pp, j) = M;
-    Pmsm::new("M1", rs, ld, lq, psi, pp, j, 0.0)
+    Pmsm::new("M1", rs, ld, lq, psi, pp, j, 0.0).unwrap()
 }
 
 /// Held at ω by a speed source (from its operating point with no voltage
@@ -40,8 +40,8 @@ fn pmsm_steady_state_torque_and_dc_power() {
     for m in Method::ALL {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("Vdc", vdc).unwrap(), &["bus", "0"]).unwrap();
-        c.add(Step::new("Cd", 1e-3, 0.0, vd), &["vd"]).unwrap();
-        c.add(Step::new("Cq", 1e-3, 0.0, vq), &["vq"]).unwrap();
+        c.add(Step::new("Cd", 1e-3, 0.0, vd).unwrap(), &["vd"]).unwrap();
+        c.add(Step::new("Cq", 1e-3, 0.0, vq).unwrap(), &["vq"]).unwrap();
         c.add(pmsm(), &["bus", "0", "shaft", "vd", "vq", "id", "iq"]).unwrap();
         c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
         let mut sim = c
@@ -81,8 +81,8 @@ fn pmsm_inverter_limits_the_voltage_vector() {
     for limit in [true, false] {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("Vdc", 100.0).unwrap(), &["bus", "0"]).unwrap();
-        c.add(Constant::new("Cd", -30.0), &["vd"]).unwrap();
-        c.add(Constant::new("Cq", 90.0), &["vq"]).unwrap();
+        c.add(Constant::new("Cd", -30.0).unwrap(), &["vd"]).unwrap();
+        c.add(Constant::new("Cq", 90.0).unwrap(), &["vq"]).unwrap();
         c.add(
             pmsm().with_voltage_limit(limit),
             &["bus", "0", "shaft", "vd", "vq", "id", "iq"],
@@ -118,8 +118,8 @@ fn pmsm_drive_closes_its_energy_balance() {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 300.0).unwrap(), &["bat", "0"]).unwrap();
     c.add(Resistor::new("Rb", 0.1).unwrap(), &["bat", "bus"]).unwrap();
-    c.add(Constant::new("Cd", 0.0), &["vd"]).unwrap();
-    c.add(Constant::new("Cq", 60.0), &["vq"]).unwrap();
+    c.add(Constant::new("Cd", 0.0).unwrap(), &["vd"]).unwrap();
+    c.add(Constant::new("Cq", 60.0).unwrap(), &["vq"]).unwrap();
     c.add(pmsm(), &["bus", "0", "shaft", "vd", "vq", "id", "iq"]).unwrap();
     c.add(Inertia::new("Jl", 0.2, None).unwrap(), &["shaft"]).unwrap();
     c.add(Damper::new("Dl", 0.05).unwrap(), &["shaft", "0"]).unwrap();
@@ -187,11 +187,11 @@ fn averaged_converters_steady_state() {
     for kind in ["buck", "boost"] {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("V1", vin).unwrap(), &["in", "0"]).unwrap();
-        c.add(Constant::new("D", d), &["d"]).unwrap();
+        c.add(Constant::new("D", d).unwrap(), &["d"]).unwrap();
         let conv = if kind == "buck" {
-            AveragedConverter::buck("X", 1e-4, rl)
+            AveragedConverter::buck("X", 1e-4, rl).unwrap()
         } else {
-            AveragedConverter::boost("X", 1e-4, rl)
+            AveragedConverter::boost("X", 1e-4, rl).unwrap()
         };
         c.add(conv, &["in", "0", "out", "0", "d"]).unwrap();
         c.add(Resistor::new("R", r).unwrap(), &["out", "0"]).unwrap();
@@ -233,15 +233,18 @@ fn buck_diode_blocks_while_the_half_bridge_reverses() {
     for bidir in [false, true] {
         let mut c = Circuit::new();
         c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["in", "0"]).unwrap();
-        c.add(Step::new("D", 1e-3, 0.5, 0.1), &["d"]).unwrap();
+        c.add(Step::new("D", 1e-3, 0.5, 0.1).unwrap(), &["d"]).unwrap();
         let conv = if bidir {
             // terminals lo_p lo_n hi_p hi_n d
             c.add(
-                AveragedConverter::bidirectional("X", 1e-4, 0.01),
+                AveragedConverter::bidirectional("X", 1e-4, 0.01).unwrap(),
                 &["out", "0", "in", "0", "d"],
             )
         } else {
-            c.add(AveragedConverter::buck("X", 1e-4, 0.01), &["in", "0", "out", "0", "d"])
+            c.add(
+                AveragedConverter::buck("X", 1e-4, 0.01).unwrap(),
+                &["in", "0", "out", "0", "d"],
+            )
         };
         conv.unwrap();
         c.add(Capacitor::new("C", 470e-6, None).unwrap(), &["out", "0"])
@@ -296,7 +299,9 @@ fn heat_ports_carry_the_losses_into_the_thermal_node() {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 12.0).unwrap(), &["a", "0"]).unwrap();
     c.add(
-        DcMachine::new("M", 0.5, 1e-3, 0.1, 1e-3, 0.0).with_heat_port(true),
+        DcMachine::new("M", 0.5, 1e-3, 0.1, 1e-3, 0.0)
+            .unwrap()
+            .with_heat_port(true),
         &["a", "0", "shaft", "hot"],
     )
     .unwrap();
@@ -309,8 +314,9 @@ fn heat_ports_carry_the_losses_into_the_thermal_node() {
     let we = pp * w;
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("Vdc", 400.0).unwrap(), &["bus", "0"]).unwrap();
-    c.add(Constant::new("Cd", rs * id - we * lq * iq), &["vd"]).unwrap();
-    c.add(Constant::new("Cq", rs * iq + we * (ld * id + psi)), &["vq"])
+    c.add(Constant::new("Cd", rs * id - we * lq * iq).unwrap(), &["vd"])
+        .unwrap();
+    c.add(Constant::new("Cq", rs * iq + we * (ld * id + psi)).unwrap(), &["vq"])
         .unwrap();
     c.add(
         pmsm().with_heat_port(true),
@@ -324,9 +330,9 @@ fn heat_ports_carry_the_losses_into_the_thermal_node() {
     let (d, rl, r) = (0.4, 0.05, 6.0);
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 24.0).unwrap(), &["in", "0"]).unwrap();
-    c.add(Constant::new("D", d), &["d"]).unwrap();
+    c.add(Constant::new("D", d).unwrap(), &["d"]).unwrap();
     c.add(
-        AveragedConverter::buck("X", 1e-4, rl).with_heat_port(true),
+        AveragedConverter::buck("X", 1e-4, rl).unwrap().with_heat_port(true),
         &["in", "0", "out", "0", "d", "hot"],
     )
     .unwrap();
@@ -369,13 +375,13 @@ fn generator_map_with_advisor_scaling_and_sign() {
         ("trq_scale", 2.0),
         ("map_sign", -1.0),
     ];
-    let p = ParamValues::resolve_with_text(MapMachine::INFO.params, "G", &nums, &texts).unwrap();
+    let p = ParamValues::resolve_with_text(MapMachine::DESCRIPTOR.params, "G", &nums, &texts).unwrap();
     let g = MapMachine::from_params("G", &p).unwrap();
     let (w, tau) = (471.2389 * 0.5, 160.0);
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 600.0).unwrap(), &["bus", "0"]).unwrap();
     c.add(SpeedSource::new("W", w), &["shaft", "0"]).unwrap();
-    c.add(Constant::new("Cmd", -tau), &["cmd"]).unwrap();
+    c.add(Constant::new("Cmd", -tau).unwrap(), &["cmd"]).unwrap();
     c.add(g, &["bus", "0", "shaft", "cmd"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();

@@ -13,6 +13,7 @@
 //! `RCFSIM_SKIP_NGSPICE=1` says to skip it on purpose.
 
 use rcfsim::core::record::MemorySink;
+use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -142,7 +143,8 @@ fn every_spice_deck_matches_ngspice() {
     );
     for deck in all {
         let name = deck.file_name().unwrap().to_string_lossy().to_string();
-        let mut p = prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{name}: {}", f.message()));
+        let mut p = prepare(&deck, &Overrides::default(), &Registry::builtin())
+            .unwrap_or_else(|f| panic!("{name}: {}", f.message()));
         let (spec, _) = p.deck.analyses.tran.clone().expect("cross-check decks have a .tran");
         let mut ours = MemorySink::default();
         p.sim

@@ -5,13 +5,13 @@ mod common;
 use common::*;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::machines::DcMachine;
-use rcfsim::lib::signals::{Constant, Dynamic, Linear, Pi, Step, Transducer};
+use rcfsim::lib::signals::{Constant, FirstOrder, Gain, Integrator, Pi, Pid, Ramp, Step, Sum, Transducer};
 use std::path::Path;
 
 fn lag() -> Circuit {
     let mut c = Circuit::new();
-    c.add(Step::new("S1", 0.1, 0.0, 2.0), &["u"]).unwrap();
-    c.add(Dynamic::first_order("F1", 3.0, 0.5), &["u", "y"]).unwrap();
+    c.add(Step::new("S1", 0.1, 0.0, 2.0).unwrap(), &["u"]).unwrap();
+    c.add(FirstOrder::new("F1", 3.0, 0.5).unwrap(), &["u", "y"]).unwrap();
     c
 }
 
@@ -43,8 +43,8 @@ fn first_order_lag_step_response() {
 fn integrator_of_a_constant_is_an_exact_ramp() {
     for m in Method::ALL {
         let mut c = Circuit::new();
-        c.add(Constant::new("C1", 0.5), &["u"]).unwrap();
-        c.add(Dynamic::integrator("I1", 4.0, 1.0), &["u", "y"]).unwrap();
+        c.add(Constant::new("C1", 0.5).unwrap(), &["u"]).unwrap();
+        c.add(Integrator::new("I1", 4.0, 1.0).unwrap(), &["u", "y"]).unwrap();
         let mut sim = c
             .build(Options {
                 method: m,
@@ -72,19 +72,22 @@ fn pi_speed_loop_tracks_a_ramp() {
     let (r, l, k, j, b) = (1.0, 5e-3, 0.1, 1e-4, 1e-5);
     let (kp, ki, rate) = (0.5, 20.0, 50.0);
     let mut c = Circuit::new();
-    c.add(Constant::new("Rate", rate), &["rate"]).unwrap();
-    c.add(Dynamic::integrator("Ref", 1.0, 0.0), &["rate", "ref"]).unwrap();
-    c.add(Linear::sum("Err", 1.0, -1.0), &["ref", "meas", "e"]).unwrap();
-    c.add(Pi::new("Pi1", kp, ki, -24.0, 24.0), &["e", "cmd"]).unwrap();
+    c.add(Constant::new("Rate", rate).unwrap(), &["rate"]).unwrap();
+    c.add(Integrator::new("Ref", 1.0, 0.0).unwrap(), &["rate", "ref"])
+        .unwrap();
+    c.add(Sum::new("Err", 1.0, -1.0).unwrap(), &["ref", "meas", "e"])
+        .unwrap();
+    c.add(Pi::new("Pi1", kp, ki, -24.0, 24.0).unwrap(), &["e", "cmd"])
+        .unwrap();
     c.add(
-        Transducer::new("Drive", &Transducer::VOLTAGE_ACTUATOR, 1.0),
+        Transducer::new("Drive", Transducer::VOLTAGE_ACTUATOR, 1.0).unwrap(),
         &["cmd", "a", "0"],
     )
     .unwrap();
-    c.add(DcMachine::new("M1", r, l, k, j, b), &["a", "0", "shaft"])
+    c.add(DcMachine::new("M1", r, l, k, j, b).unwrap(), &["a", "0", "shaft"])
         .unwrap();
     c.add(
-        Transducer::new("Tach", &Transducer::SPEED_SENSOR, 1.0),
+        Transducer::new("Tach", Transducer::SPEED_SENSOR, 1.0).unwrap(),
         &["shaft", "meas"],
     )
     .unwrap();
@@ -107,10 +110,10 @@ fn pi_speed_loop_tracks_a_ramp() {
 #[test]
 fn gain_and_sum_algebra() {
     let mut c = Circuit::new();
-    c.add(Constant::new("A", 1.5), &["u1"]).unwrap();
-    c.add(Constant::new("B", 0.25), &["u2"]).unwrap();
-    c.add(Linear::sum("S", 3.0, -1.0), &["u1", "u2", "s"]).unwrap();
-    c.add(Linear::gain("G", 2.0), &["s", "y"]).unwrap();
+    c.add(Constant::new("A", 1.5).unwrap(), &["u1"]).unwrap();
+    c.add(Constant::new("B", 0.25).unwrap(), &["u2"]).unwrap();
+    c.add(Sum::new("S", 3.0, -1.0).unwrap(), &["u1", "u2", "s"]).unwrap();
+    c.add(Gain::new("G", 2.0).unwrap(), &["s", "y"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
     assert!((sim.node_value("y").unwrap() - 2.0 * (4.5 - 0.25)).abs() < 1e-12);
@@ -122,16 +125,16 @@ fn gain_and_sum_algebra() {
 #[test]
 fn lookup_tables_from_csv_files() {
     use rcfsim::core::table::CsvData;
-    use rcfsim::lib::signals::Lookup;
+    use rcfsim::lib::signals::{Lookup1d, Lookup2d};
     let dir = std::env::temp_dir().join(format!("rcfsim-lut-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("curve.csv");
     std::fs::write(&f, "u,y\n0,1\n1,3\n3,2\n").unwrap();
     let t = CsvData::read(&f).unwrap().table1(None, None).unwrap();
     let mut c = Circuit::new();
-    c.add(Constant::new("R", 1.0), &["r"]).unwrap();
-    c.add(Dynamic::integrator("I", 1.0, -1.0), &["r", "u"]).unwrap();
-    c.add(Lookup::one("L", t), &["u", "y"]).unwrap();
+    c.add(Constant::new("R", 1.0).unwrap(), &["r"]).unwrap();
+    c.add(Integrator::new("I", 1.0, -1.0).unwrap(), &["r", "u"]).unwrap();
+    c.add(Lookup1d::new("L", t), &["u", "y"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     let cols = vec![sim.column("v(u)").unwrap(), sim.column("v(y)").unwrap()];
     let mut s = MemorySink::default();
@@ -154,9 +157,9 @@ fn lookup_tables_from_csv_files() {
     let ocv = Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/data/li_cell_voc.csv");
     let t2 = CsvData::read(&ocv).unwrap().table2("soc", "temp_c", "voc_v").unwrap();
     let mut c = Circuit::new();
-    c.add(Constant::new("S", 0.55), &["soc"]).unwrap();
-    c.add(Constant::new("T", 25.0), &["temp"]).unwrap();
-    c.add(Lookup::two("OCV", t2.clone()), &["soc", "temp", "v"]).unwrap();
+    c.add(Constant::new("S", 0.55).unwrap(), &["soc"]).unwrap();
+    c.add(Constant::new("T", 25.0).unwrap(), &["temp"]).unwrap();
+    c.add(Lookup2d::new("OCV", t2.clone()), &["soc", "temp", "v"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     sim.op().unwrap();
     let got = sim.node_value("v").unwrap();
@@ -169,35 +172,20 @@ fn lookup_tables_from_csv_files() {
 #[test]
 fn saturation_and_product() {
     use rcfsim::core::param::ParamValues;
-    use rcfsim::lib::signals::Nonlinear;
-    let sat = ParamValues::resolve(Nonlinear::SATURATION.params, "S", &[("min", -0.5), ("max", 0.8)]).unwrap();
-    let none = ParamValues::resolve(Nonlinear::PRODUCT.params, "P", &[]).unwrap();
+    use rcfsim::lib::signals::{Product, Saturation};
+    let sat = ParamValues::resolve(Saturation::DESCRIPTOR.params, "S", &[("min", -0.5), ("max", 0.8)]).unwrap();
     let mut c = Circuit::new();
-    c.add(Constant::new("W", 2.0 * std::f64::consts::PI), &["w"]).unwrap();
+    c.add(Constant::new("W", 2.0 * std::f64::consts::PI).unwrap(), &["w"])
+        .unwrap();
     // u = sin(2πt) as the output of a harmonic oscillator made of two integrators.
-    c.add(Dynamic::integrator("I1", 1.0, 0.0), &["cw", "s"]).unwrap();
-    c.add(Dynamic::integrator("I2", 1.0, 1.0), &["ms", "c"]).unwrap();
-    c.add(
-        Nonlinear::from_params("P1", &Nonlinear::PRODUCT, &none).unwrap(),
-        &["c", "w", "cw"],
-    )
-    .unwrap();
-    c.add(Linear::gain("Neg", -1.0), &["sw", "ms"]).unwrap();
-    c.add(
-        Nonlinear::from_params("P2", &Nonlinear::PRODUCT, &none).unwrap(),
-        &["s", "w", "sw"],
-    )
-    .unwrap();
-    c.add(
-        Nonlinear::from_params("S1", &Nonlinear::SATURATION, &sat).unwrap(),
-        &["s", "clipped"],
-    )
-    .unwrap();
-    c.add(
-        Nonlinear::from_params("Sq", &Nonlinear::PRODUCT, &none).unwrap(),
-        &["s", "s", "sq"],
-    )
-    .unwrap();
+    c.add(Integrator::new("I1", 1.0, 0.0).unwrap(), &["cw", "s"]).unwrap();
+    c.add(Integrator::new("I2", 1.0, 1.0).unwrap(), &["ms", "c"]).unwrap();
+    c.add(Product::new("P1"), &["c", "w", "cw"]).unwrap();
+    c.add(Gain::new("Neg", -1.0).unwrap(), &["sw", "ms"]).unwrap();
+    c.add(Product::new("P2"), &["s", "w", "sw"]).unwrap();
+    c.add(Saturation::from_params("S1", &sat).unwrap(), &["s", "clipped"])
+        .unwrap();
+    c.add(Product::new("Sq"), &["s", "s", "sq"]).unwrap();
     let mut sim = c.build(Options::default()).unwrap();
     let cols = vec![
         sim.column("v(s)").unwrap(),
@@ -231,10 +219,10 @@ fn saturation_and_product() {
 #[test]
 fn relay_thermostat_holds_the_band() {
     use rcfsim::core::param::ParamValues;
-    use rcfsim::lib::signals::Nonlinear;
+    use rcfsim::lib::signals::Relay;
     use rcfsim::lib::thermal::{Convection, HeatCapacitor, TemperatureSource};
     let relay = ParamValues::resolve(
-        Nonlinear::RELAY.params,
+        Relay::DESCRIPTOR.params,
         "R",
         &[("on", 2.0), ("off", -2.0), ("high", 200.0), ("low", 0.0)],
     )
@@ -244,20 +232,17 @@ fn relay_thermostat_holds_the_band() {
         .unwrap();
     c.add(Convection::new("H1", 2.0).unwrap(), &["block", "amb"]).unwrap();
     c.add(TemperatureSource::new("Ta", 293.15), &["amb", "0"]).unwrap();
-    c.add(Constant::new("Set", 313.15), &["set"]).unwrap();
+    c.add(Constant::new("Set", 313.15).unwrap(), &["set"]).unwrap();
     c.add(
-        Transducer::new("Ts", &Transducer::TEMPERATURE_SENSOR, 1.0),
+        Transducer::new("Ts", Transducer::TEMPERATURE_SENSOR, 1.0).unwrap(),
         &["block", "meas"],
     )
     .unwrap();
-    c.add(Linear::sum("E", 1.0, -1.0), &["set", "meas", "e"]).unwrap();
+    c.add(Sum::new("E", 1.0, -1.0).unwrap(), &["set", "meas", "e"]).unwrap();
+    c.add(Relay::from_params("Relay", &relay).unwrap(), &["e", "p"])
+        .unwrap();
     c.add(
-        Nonlinear::from_params("Relay", &Nonlinear::RELAY, &relay).unwrap(),
-        &["e", "p"],
-    )
-    .unwrap();
-    c.add(
-        Transducer::new("Heater", &Transducer::HEAT_FLOW_ACTUATOR, 1.0),
+        Transducer::new("Heater", Transducer::HEAT_FLOW_ACTUATOR, 1.0).unwrap(),
         &["p", "0", "block"],
     )
     .unwrap();
@@ -277,10 +262,10 @@ fn relay_thermostat_holds_the_band() {
 
 fn pid_on_a_ramp() -> Circuit {
     let mut c = Circuit::new();
-    c.add(Constant::new("A", 3.0), &["a"]).unwrap();
-    c.add(Dynamic::integrator("E", 1.0, 0.0), &["a", "e"]).unwrap();
+    c.add(Constant::new("A", 3.0).unwrap(), &["a"]).unwrap();
+    c.add(Integrator::new("E", 1.0, 0.0).unwrap(), &["a", "e"]).unwrap();
     c.add(
-        Pi::pid("C1", 2.0, 5.0, 0.4, 0.05, f64::NEG_INFINITY, f64::INFINITY),
+        Pid::new("C1", 2.0, 5.0, 0.4, 0.05, f64::NEG_INFINITY, f64::INFINITY).unwrap(),
         &["e", "y"],
     )
     .unwrap();
@@ -317,9 +302,12 @@ fn pi_anti_windup_clamping_and_back_calculation() {
     let t1 = (m - kp * e0) / (ki * e0);
     for kt in [0.0, 5.0] {
         let mut c = Circuit::new();
-        c.add(Step::new("E", t2, e0, -e0), &["e"]).unwrap();
-        c.add(Pi::new("C1", kp, ki, -10.0, m).with_tracking(kt), &["e", "y"])
-            .unwrap();
+        c.add(Step::new("E", t2, e0, -e0).unwrap(), &["e"]).unwrap();
+        c.add(
+            Pi::new("C1", kp, ki, -10.0, m).unwrap().with_tracking(kt).unwrap(),
+            &["e", "y"],
+        )
+        .unwrap();
         let mut sim = c
             .build(Options {
                 method: Method::Gear2,
@@ -368,8 +356,9 @@ fn rate_limiter_ramps_then_tracks() {
     let ts = 0.1 + (1.0 - rise * td) / rise;
     for m in Method::ALL {
         let mut c = Circuit::new();
-        c.add(Step::new("U", 0.1, 0.0, 1.0), &["u"]).unwrap();
-        c.add(RateLimiter::new("L1", rise, -rise, td), &["u", "y"]).unwrap();
+        c.add(Step::new("U", 0.1, 0.0, 1.0).unwrap(), &["u"]).unwrap();
+        c.add(RateLimiter::new("L1", rise, -rise, td).unwrap(), &["u", "y"])
+            .unwrap();
         let mut sim = c
             .build(Options {
                 method: m,
@@ -422,7 +411,7 @@ fn power_sensors_measure_through_times_across() {
     let mut c = Circuit::new();
     c.add(SpeedSource::new("W", 10.0), &["a", "0"]).unwrap();
     c.add(
-        Transducer::new("P1", &Transducer::SHAFT_POWER_SENSOR, 1.0),
+        Transducer::new("P1", Transducer::SHAFT_POWER_SENSOR, 1.0).unwrap(),
         &["a", "b", "pm"],
     )
     .unwrap();
@@ -437,7 +426,7 @@ fn power_sensors_measure_through_times_across() {
     };
     c.add(VoltageSource::new("V1", wave).unwrap(), &["p", "0"]).unwrap();
     c.add(
-        Transducer::new("P2", &Transducer::POWER_SENSOR, 1.0),
+        Transducer::new("P2", Transducer::POWER_SENSOR, 1.0).unwrap(),
         &["p", "q", "q", "0", "pe"],
     )
     .unwrap();
@@ -483,8 +472,8 @@ fn ramp_source_and_its_exact_integral() {
         off * t + h * (a + b)
     };
     let mut c = Circuit::new();
-    c.add(Step::ramp("R", t0, dur, off, h), &["u"]).unwrap();
-    c.add(Dynamic::integrator("I", 1.0, 0.0), &["u", "y"]).unwrap();
+    c.add(Ramp::new("R", t0, dur, off, h).unwrap(), &["u"]).unwrap();
+    c.add(Integrator::new("I", 1.0, 0.0).unwrap(), &["u", "y"]).unwrap();
     let mut sim = c
         .build(Options {
             method: Method::Trapezoidal,

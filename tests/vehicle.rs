@@ -25,7 +25,7 @@ const G: f64 = 9.80665;
 fn body(name: &str, extra: &[(&str, f64)]) -> VehicleBody {
     let mut given = vec![("m", M), ("cd", CD), ("area", AREA), ("rho", RHO), ("cr", CR)];
     given.extend_from_slice(extra);
-    let p = ParamValues::resolve(VehicleBody::INFO.params, name, &given).unwrap();
+    let p = ParamValues::resolve(VehicleBody::DESCRIPTOR.params, name, &given).unwrap();
     VehicleBody::from_params(name, &p).unwrap()
 }
 
@@ -206,11 +206,11 @@ fn acceleration_test_follows_the_closed_form() {
 fn grade_wind_and_speed_dependent_rolling() {
     let (alpha, wind, v) = (0.05, 3.0, 10.0);
     let mut c = Circuit::new();
-    c.add(Constant::new("Cg", alpha), &["alpha"]).unwrap();
-    c.add(Constant::new("Cw", wind), &["wind"]).unwrap();
-    c.add(Constant::new("Cv", v), &["vref"]).unwrap();
+    c.add(Constant::new("Cg", alpha).unwrap(), &["alpha"]).unwrap();
+    c.add(Constant::new("Cw", wind).unwrap(), &["wind"]).unwrap();
+    c.add(Constant::new("Cv", v).unwrap(), &["vref"]).unwrap();
     c.add(
-        Transducer::new("Av", &Transducer::VELOCITY_ACTUATOR, 1.0),
+        Transducer::new("Av", Transducer::VELOCITY_ACTUATOR, 1.0).unwrap(),
         &["vref", "v", "0"],
     )
     .unwrap();
@@ -383,7 +383,7 @@ fn slip_experiment_low_torque_grips_high_torque_spins() {
 #[test]
 fn bad_vehicle_parameters_are_errors() {
     let p = ParamValues::resolve_with_text(
-        SlipWheel::INFO.params,
+        SlipWheel::DESCRIPTOR.params,
         "w1",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4)],
         &[("road", "gravel".to_string())],
@@ -392,18 +392,18 @@ fn bad_vehicle_parameters_are_errors() {
     let e = SlipWheel::from_params("w1", &p).unwrap_err().to_string();
     assert!(e.contains("road") && e.contains("gravel"), "{e}");
     assert!(ParamValues::resolve(
-        SlipWheel::INFO.params,
+        SlipWheel::DESCRIPTOR.params,
         "w1",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4), ("pac_e", 1.5)]
     )
     .is_err());
-    assert!(ParamValues::resolve(VehicleBody::INFO.params, "veh", &[("m", 0.0)]).is_err());
-    assert!(ParamValues::resolve(RollingWheel::INFO.params, "rw", &[("r", 0.47), ("j", -1.0)]).is_err());
+    assert!(ParamValues::resolve(VehicleBody::DESCRIPTOR.params, "veh", &[("m", 0.0)]).is_err());
+    assert!(ParamValues::resolve(RollingWheel::DESCRIPTOR.params, "rw", &[("r", 0.47), ("j", -1.0)]).is_err());
     assert!(RollingWheel::new("rw", 0.0, 0.0, 0.0).is_err());
     assert!(SlipWheel::new("w", 0.47, 1.0, 0.0, f64::NAN, Pacejka::road("ice").unwrap(), 0.5).is_err());
     // A custom coefficient overrides the preset.
     let p = ParamValues::resolve_with_text(
-        SlipWheel::INFO.params,
+        SlipWheel::DESCRIPTOR.params,
         "w2",
         &[("r", 0.47), ("j", 1.0), ("fz", 1e4), ("pac_d", 0.7)],
         &[("road", "WET".to_string())],
@@ -420,7 +420,7 @@ fn bad_vehicle_parameters_are_errors() {
 /// no force at zero speed).
 #[test]
 fn plain_mass_and_rest() {
-    let p = ParamValues::resolve(VehicleBody::INFO.params, "b1", &[("m", 1000.0)]).unwrap();
+    let p = ParamValues::resolve(VehicleBody::DESCRIPTOR.params, "b1", &[("m", 1000.0)]).unwrap();
     let mut c = Circuit::new();
     c.add(ForceSource::new("F1", 500.0), &["0", "v"]).unwrap();
     c.add(VehicleBody::from_params("b1", &p).unwrap(), &["v"]).unwrap();
@@ -448,12 +448,12 @@ fn braking_to_standstill_grips_or_locks() {
     let tyre = Pacejka::road("dry").unwrap();
     for (tau, locks) in [(20_000.0, false), (80_000.0, true)] {
         let mut c = Circuit::new();
-        c.add(Constant::new("Cu", 1.0), &["u"]).unwrap();
-        c.add(Brake::new("B1", tau, 0.1), &["hub", "u"]).unwrap();
+        c.add(Constant::new("Cu", 1.0).unwrap(), &["u"]).unwrap();
+        c.add(Brake::new("B1", tau, 0.1).unwrap(), &["hub", "u"]).unwrap();
         let w = SlipWheel::from_params(
             "W1",
             &ParamValues::resolve(
-                SlipWheel::INFO.params,
+                SlipWheel::DESCRIPTOR.params,
                 "W1",
                 &[("r", R_WHEEL), ("j", 27.0), ("fz", fz), ("wic", 10.0 / R_WHEEL)],
             )

@@ -146,6 +146,7 @@ fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
 /// Newton iteration refactoring, allocate nothing. (Called from the test
 /// above, for the reason given there.)
 fn the_bus_drive_cycle_allocates_nothing_per_step() {
+    use rcfsim::lib::Registry;
     use rcfsim::run::{prepare, Overrides};
     let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/series_hybrid_bus.cir");
     let ov = Overrides {
@@ -153,7 +154,7 @@ fn the_bus_drive_cycle_allocates_nothing_per_step() {
         quiet: true,
         ..Overrides::default()
     };
-    let mut p = prepare(&deck, &ov).unwrap_or_else(|f| panic!("{}", f.message()));
+    let mut p = prepare(&deck, &ov, &Registry::builtin()).unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().unwrap();
     let mut probe = Probe {
         rows: 0,

@@ -22,7 +22,7 @@ Awh hub body rolling_wheel r=0.47 j=27
 Aveh body vehicle_body m=19500 cd=0.65 area=7.4 rho=1.29 cr=0.012
 * ---- DC bus: battery, traction power sensor ----
 Abat dc 0 amb soc battery ns=168 np=5 ocv_file="../data/li_cell_voc.csv" r_file="../data/li_cell_r.csv"
-+ cap_file="../data/li_cell_capacity.csv" mcp=300.7 ha=0.297 soc0=0.65 t0=298.15
++ cap_file="../data/li_cell_capacity.csv" mcp=300.7 ha=0.297 soc0=0.65 t0=298.15 soc_out=1
 Aamb amb 0 temperature_source value=298.15
 Aptr dc dcm dcm 0 ptrac power_sensor
 * ---- engine-generator set (thesis 6.2, 7.7) ----

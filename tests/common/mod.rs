@@ -101,7 +101,8 @@ pub fn simulate_adaptive(f: &Fixture, method: Method, reltol: f64, out_step: f64
 /// Run the `.tran` of the deck at `deck` with the command line's
 /// overrides `ov`, into memory; a failure panics naming the deck.
 pub fn run_deck_with(deck: &std::path::Path, ov: &rcfsim::run::Overrides) -> MemorySink {
-    let mut p = rcfsim::run::prepare(deck, ov).unwrap_or_else(|f| panic!("{}: {}", deck.display(), f.message()));
+    let mut p = rcfsim::run::prepare(deck, ov, &rcfsim::lib::Registry::builtin())
+        .unwrap_or_else(|f| panic!("{}: {}", deck.display(), f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
     let mut s = MemorySink::default();
     p.sim

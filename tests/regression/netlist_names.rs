@@ -5,6 +5,7 @@
 //! when no component has the bare name.
 
 use rcfsim::core::prelude::*;
+use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
 
 #[test]
@@ -23,7 +24,8 @@ fn node_named_like_a_type_and_quantities_without_the_letter() {
          .end\n",
     )
     .unwrap();
-    let mut p = prepare(&deck, &Overrides::default()).unwrap_or_else(|f| panic!("{}", f.message()));
+    let mut p =
+        prepare(&deck, &Overrides::default(), &Registry::builtin()).unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().unwrap();
     let mut s = MemorySink::default();
     p.sim.tran(&spec, &p.columns, &mut s).unwrap();

@@ -16,7 +16,7 @@ use rcfsim::lib::thermal::{HeatFlowSource, TemperatureSource, ThermalConductor};
 fn thermal_sources_supply_nothing_to_the_energy_ledger() {
     let mut c = Circuit::new();
     c.add(VoltageSource::dc("V1", 10.0).unwrap(), &["a", "0"]).unwrap();
-    c.add(HeatingResistor::new("R1", 4.0, 0.0, 300.0), &["a", "0", "h"])
+    c.add(HeatingResistor::new("R1", 4.0, 0.0, 300.0).unwrap(), &["a", "0", "h"])
         .unwrap();
     c.add(ThermalConductor::new("G", 2.0).unwrap(), &["h", "amb"]).unwrap();
     c.add(TemperatureSource::new("T", 350.0), &["amb", "0"]).unwrap();

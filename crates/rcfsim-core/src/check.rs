@@ -54,7 +54,7 @@ impl Circuit {
                 self.conns[ci][t].unwrap_or(g)
             }
         };
-        let branches: Vec<_> = (0..self.comps.len()).map(|ci| self.comps.get(ci).topology()).collect();
+        let branches: Vec<_> = (0..self.comps.len()).map(|ci| self.comps[ci].topology()).collect();
 
         // Loops of ideal across sources (always singular), then with
         // inductors (singular at the operating point).
@@ -120,7 +120,7 @@ impl Circuit {
                         for b in bs {
                             let (ra, rb) = (dsu.find(node_of(ci, b.a)), dsu.find(node_of(ci, b.b)));
                             if (ra == group) != (rb == group) {
-                                members.push(self.comps.get(ci).name().to_string());
+                                members.push(self.comps[ci].name().to_string());
                             }
                         }
                     }
@@ -140,7 +140,7 @@ impl Circuit {
         for (ci, conn) in self.conns.iter().enumerate() {
             for (t, n) in conn.iter().enumerate() {
                 if *n == Some(node) {
-                    let c = self.comps.get(ci);
+                    let c = &self.comps[ci];
                     v.push(format!("{}.{}", c.name(), c.terminals()[t].name));
                 }
             }
@@ -149,10 +149,10 @@ impl Circuit {
     }
 
     fn loop_error(&self, closing: usize, members: &[usize], what: &str) -> BuildError {
-        let mut names: Vec<String> = members.iter().map(|&c| self.comps.get(c).name().to_string()).collect();
+        let mut names: Vec<String> = members.iter().map(|&c| self.comps[c].name().to_string()).collect();
         names.dedup();
         BuildError::SourceLoop {
-            component: self.comps.get(closing).name().to_string(),
+            component: self.comps[closing].name().to_string(),
             kind: what.to_string(),
             candidates: names.join(", "),
         }

@@ -1,10 +1,11 @@
 //! Building a circuit: nodes by name, components connected to them, then
 //! elaboration into a [`Simulator`].
 
-use crate::component::{Component, OtherComponent, Setup};
+use crate::component::{Component, OtherComponent, Setup, TerminalDecl};
 use crate::domain::{Domain, Nature};
 use crate::error::BuildError;
 use crate::group::Components;
+use crate::instance::Unwired;
 use crate::integrate::StateStore;
 use crate::linsolve::{make_solver, FactorError};
 use crate::matrix::{PatternBuilder, Unknown};
@@ -32,7 +33,7 @@ pub(crate) struct NodeInfo {
 pub struct Circuit {
     pub(crate) nodes: Vec<NodeInfo>,
     node_map: HashMap<String, usize>,
-    pub(crate) comps: Components,
+    pub(crate) comps: Vec<Box<dyn Unwired>>,
     comp_map: HashMap<String, usize>,
     pub(crate) conns: Vec<Vec<Option<usize>>>,
 }
@@ -43,38 +44,30 @@ impl Circuit {
         Self::default()
     }
 
-    /// Connect `component` to `nodes` (one per terminal, in order). Node
-    /// names are case-insensitive; `0` and `gnd` are the reference node.
-    /// Components of one type are stored together (see [`Components`]).
-    pub fn add<T: Component + 'static>(&mut self, component: T, nodes: &[&str]) -> Result<usize, BuildError> {
-        let conn = self.connect(&component, nodes)?;
-        let id = self.comps.push(component);
-        self.finish_add(id, conn);
-        Ok(id)
-    }
-
-    /// [`Circuit::add`] for a boxed component (stored apart from the typed
-    /// groups; each call dispatches dynamically).
-    pub fn add_boxed(&mut self, component: Box<dyn Component>, nodes: &[&str]) -> Result<usize, BuildError> {
-        let conn = self.connect(component.as_ref(), nodes)?;
-        let id = self.comps.push_boxed(component);
-        self.finish_add(id, conn);
-        Ok(id)
-    }
-
-    fn finish_add(&mut self, id: usize, conn: Vec<Option<usize>>) {
-        self.comp_map.insert(self.comps.get(id).name().to_ascii_lowercase(), id);
+    /// Connect `component` to `nodes` (one per present terminal, in order).
+    /// Node names are case-insensitive; `0` and `gnd` are the reference
+    /// node. Returns the component's index (insertion order).
+    pub fn add<C: Component>(&mut self, component: C, nodes: &[&str]) -> Result<usize, BuildError> {
+        let conn = self.connect(component.name(), Component::terminals(&component), nodes)?;
+        let id = self.comps.len();
+        self.comp_map.insert(component.name().to_ascii_lowercase(), id);
+        self.comps.push(Box::new(component));
         self.conns.push(conn);
+        Ok(id)
     }
 
     /// Check the name, terminal count and domains; create nodes.
-    fn connect(&mut self, component: &dyn Component, nodes: &[&str]) -> Result<Vec<Option<usize>>, BuildError> {
-        let name = component.name().to_string();
+    fn connect(
+        &mut self,
+        name: &str,
+        terms: &[TerminalDecl],
+        nodes: &[&str],
+    ) -> Result<Vec<Option<usize>>, BuildError> {
+        let name = name.to_string();
         let key = name.to_ascii_lowercase();
         if self.comp_map.contains_key(&key) {
             return Err(BuildError::DuplicateComponent(name));
         }
-        let terms = component.terminals();
         if terms.len() != nodes.len() {
             return Err(BuildError::TerminalCount {
                 component: name,
@@ -121,9 +114,14 @@ impl Circuit {
         Ok(conn)
     }
 
-    /// The components added so far.
-    pub fn components(&self) -> &Components {
-        &self.comps
+    /// Number of components added so far.
+    pub fn component_count(&self) -> usize {
+        self.comps.len()
+    }
+
+    /// Name of component `index` (insertion order).
+    pub fn component_name(&self, index: usize) -> &str {
+        self.comps[index].name()
     }
 
     /// Index of a component by name (case-insensitive).
@@ -181,7 +179,7 @@ impl Circuit {
         let mut int_unknowns: Vec<Vec<Unknown>> = Vec::with_capacity(comps.len());
         for (ci, c) in comps.iter().enumerate() {
             let mut v = Vec::new();
-            for (k, d) in c.internals().iter().enumerate() {
+            for (k, d) in c.descriptor().internals.iter().enumerate() {
                 v.push(Unknown(unknowns.len() as u32));
                 unknowns.push(UnknownInfo {
                     label: format!(
@@ -200,29 +198,32 @@ impl Circuit {
         let n = unknowns.len();
         let mut pattern = PatternBuilder::default();
         let mut store = StateStore::new();
-        let mut comps = comps;
-        // What a component may learn of another at setup, taken beforehand.
-        let infos: Vec<(&'static str, Vec<(&'static str, f64)>)> =
-            comps.iter().map(|c| (c.type_name(), c.params())).collect();
-        for ci in 0..comps.len() {
+        let mut wirings = Vec::with_capacity(comps.len());
+        for (ci, c) in comps.iter().enumerate() {
             let lookup = |name: &str| -> Option<OtherComponent<'_>> {
                 let &i = comp_map.get(&name.to_ascii_lowercase())?;
                 (i != ci).then(|| OtherComponent {
-                    type_name: infos[i].0,
+                    descriptor: comps[i].descriptor(),
                     internals: &int_unknowns[i],
-                    params: &infos[i].1,
+                    component: comps[i].as_any(),
                 })
             };
             let mut s = Setup {
                 index: ci,
                 terminals: &term_unknowns[ci],
+                terminal_decls: c.terminals(),
                 internals: &int_unknowns[ci],
                 pattern: &mut pattern,
                 store: &mut store,
                 lookup: &lookup,
             };
-            comps.get_mut(ci).setup(&mut s)?;
+            wirings.push(c.setup(&mut s)?);
         }
+        let mut wired = Components::default();
+        for (c, w) in comps.into_iter().zip(wirings) {
+            c.wire(w, &mut wired);
+        }
+        let comps = wired;
         let pattern = pattern.build(n);
         let mut solver = make_solver(opts.solver, n);
         solver.analyze(&pattern).map_err(|e| match e {

@@ -3,78 +3,37 @@
 //! contiguous memory (as SPICE walks its per-model instance lists). A
 //! global index (insertion order) maps to `(group, position)`.
 
-use crate::component::{Component, Load};
+use crate::component::Load;
 use crate::error::ComponentError;
+use crate::instance::Instance;
 use std::any::{Any, TypeId};
 use std::collections::HashMap;
 
-/// Something stored in a group: a concrete component, or a boxed one.
-pub(crate) trait Member: Send + 'static {
-    fn comp(&self) -> &dyn Component;
-    fn comp_mut(&mut self) -> &mut dyn Component;
-    fn load_member(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError>;
-    fn needs_rhs(&self) -> bool;
-}
-
-impl<T: Component + 'static> Member for T {
-    #[inline]
-    fn comp(&self) -> &dyn Component {
-        self
-    }
-    #[inline]
-    fn comp_mut(&mut self) -> &mut dyn Component {
-        self
-    }
-    #[inline]
-    fn load_member(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        self.load(l)
-    }
-    #[inline]
-    fn needs_rhs(&self) -> bool {
-        self.needs_rhs_load()
-    }
-}
-
-impl Member for Box<dyn Component> {
-    fn comp(&self) -> &dyn Component {
-        self.as_ref()
-    }
-    fn comp_mut(&mut self) -> &mut dyn Component {
-        self.as_mut()
-    }
-    fn load_member(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        self.as_mut().load(l)
-    }
-    fn needs_rhs(&self) -> bool {
-        self.as_ref().needs_rhs_load()
-    }
-}
-
 trait Group: Send {
-    fn get(&self, i: usize) -> &dyn Component;
-    fn get_mut(&mut self, i: usize) -> &mut dyn Component;
+    fn get(&self, i: usize) -> &dyn Instance;
+    fn get_mut(&mut self, i: usize) -> &mut dyn Instance;
     fn load(&mut self, l: &mut Load<'_>, rhs_only: bool) -> Result<(), (usize, ComponentError)>;
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
 
-struct Typed<T: Member> {
+struct Typed<T: Instance> {
     items: Vec<T>,
     global: Vec<usize>,
 }
 
-impl<T: Member> Group for Typed<T> {
-    fn get(&self, i: usize) -> &dyn Component {
-        self.items[i].comp()
+impl<T: Instance + 'static> Group for Typed<T> {
+    fn get(&self, i: usize) -> &dyn Instance {
+        &self.items[i]
     }
-    fn get_mut(&mut self, i: usize) -> &mut dyn Component {
-        self.items[i].comp_mut()
+    fn get_mut(&mut self, i: usize) -> &mut dyn Instance {
+        &mut self.items[i]
     }
     fn load(&mut self, l: &mut Load<'_>, rhs_only: bool) -> Result<(), (usize, ComponentError)> {
         for (k, c) in self.items.iter_mut().enumerate() {
-            if rhs_only && !c.needs_rhs() {
+            if rhs_only && !c.needs_rhs_load() {
                 continue;
             }
-            c.load_member(l).map_err(|e| (self.global[k], e))?;
+            c.load(l).map_err(|e| (self.global[k], e))?;
         }
         Ok(())
     }
@@ -92,7 +51,8 @@ pub struct Components {
 }
 
 impl Components {
-    fn push_member<T: Member>(&mut self, c: T) -> usize {
+    /// Add a wired component (stored with its kind).
+    pub(crate) fn push<T: Instance + 'static>(&mut self, c: T) -> usize {
         let id = self.index.len();
         let g = *self.by_type.entry(TypeId::of::<T>()).or_insert_with(|| {
             self.groups.push(Box::new(Typed::<T> {
@@ -111,16 +71,6 @@ impl Components {
         id
     }
 
-    /// Add a component of a concrete type (stored with its kind).
-    pub fn push<T: Component + 'static>(&mut self, c: T) -> usize {
-        self.push_member(c)
-    }
-
-    /// Add a boxed component.
-    pub fn push_boxed(&mut self, c: Box<dyn Component>) -> usize {
-        self.push_member(c)
-    }
-
     /// Number of components.
     pub fn len(&self) -> usize {
         self.index.len()
@@ -132,19 +82,19 @@ impl Components {
     }
 
     /// Component `i` (insertion order).
-    pub fn get(&self, i: usize) -> &dyn Component {
+    pub fn get(&self, i: usize) -> &dyn Instance {
         let (g, k) = self.index[i];
         self.groups[g].get(k)
     }
 
     /// Component `i`, mutable.
-    pub fn get_mut(&mut self, i: usize) -> &mut dyn Component {
+    pub fn get_mut(&mut self, i: usize) -> &mut dyn Instance {
         let (g, k) = self.index[i];
         self.groups[g].get_mut(k)
     }
 
     /// All components in insertion order.
-    pub fn iter(&self) -> impl Iterator<Item = &dyn Component> + '_ {
+    pub fn iter(&self) -> impl Iterator<Item = &dyn Instance> + '_ {
         (0..self.len()).map(|i| self.get(i))
     }
 

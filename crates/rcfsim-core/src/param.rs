@@ -1,9 +1,11 @@
 //! Declarative parameter tables (after ngspice's `IFparm`): one table per
-//! component type feeds the netlist parser, `rcfsim components` and the
-//! generated docs.
+//! component type, in its [`Descriptor`](crate::descriptor::Descriptor),
+//! feeds the netlist parser, `rcfsim components` and the generated docs,
+//! and is the one place a value is validated ([`check_param`] for a value
+//! given in Rust, [`ParamValues::resolve`] for a netlist line).
 
-use crate::component::{QuantityDecl, TerminalDecl};
 use crate::error::BuildError;
+use crate::suggest::suggest;
 
 /// What values a parameter accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,8 +16,12 @@ pub enum Constraint {
     Positive,
     /// Zero or positive.
     NonNegative,
+    /// Not zero (a resistance, which may be negative).
+    NonZero,
     /// Within `[lo, hi]`.
     Range(f64, f64),
+    /// 0 or 1: a switch, such as the flag of a conditional terminal.
+    Flag,
     /// A word or a quoted string, not a number (a column name).
     Text,
     /// A data file, relative to the deck line that names it.
@@ -33,6 +39,10 @@ impl Constraint {
             Constraint::Positive => Err("a positive value".into()),
             Constraint::NonNegative if v >= 0.0 => Ok(()),
             Constraint::NonNegative => Err("a value ≥ 0".into()),
+            Constraint::NonZero if v != 0.0 => Ok(()),
+            Constraint::NonZero => Err("a non-zero value".into()),
+            Constraint::Flag if v == 0.0 || v == 1.0 => Ok(()),
+            Constraint::Flag => Err("0 or 1".into()),
             Constraint::Range(lo, hi) if (lo..=hi).contains(&v) => Ok(()),
             Constraint::Range(lo, hi) => Err(format!("a value in [{lo}, {hi}]")),
             Constraint::Text => Err("a name, not a number".into()),
@@ -43,7 +53,7 @@ impl Constraint {
 
 /// Default of a parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Default {
+pub enum ParamDefault {
     /// This value.
     Value(f64),
     /// Must be given.
@@ -62,7 +72,7 @@ pub struct ParamSpec {
     /// SI unit.
     pub unit: &'static str,
     /// Default.
-    pub default: Default,
+    pub default: ParamDefault,
     /// Accepted values.
     pub constraint: Constraint,
     /// One line of documentation.
@@ -71,7 +81,7 @@ pub struct ParamSpec {
 
 impl ParamSpec {
     /// A parameter with a default value and no constraint.
-    pub const fn new(name: &'static str, unit: &'static str, default: Default, doc: &'static str) -> Self {
+    pub const fn new(name: &'static str, unit: &'static str, default: ParamDefault, doc: &'static str) -> Self {
         ParamSpec {
             name,
             aliases: &[],
@@ -91,6 +101,11 @@ impl ParamSpec {
         self.constraint = c;
         self
     }
+    /// A 0/1 switch, off by default (the flag of a conditional terminal:
+    /// `heat=1`).
+    pub const fn flag(name: &'static str, doc: &'static str) -> Self {
+        ParamSpec::new(name, "1", ParamDefault::Value(0.0), doc).constraint(Constraint::Flag)
+    }
     /// True for a text or file parameter.
     pub fn is_text(&self) -> bool {
         matches!(self.constraint, Constraint::Text | Constraint::File)
@@ -99,23 +114,6 @@ impl ParamSpec {
     pub fn matches(&self, name: &str) -> bool {
         self.name.eq_ignore_ascii_case(name) || self.aliases.iter().any(|a| a.eq_ignore_ascii_case(name))
     }
-}
-
-/// Everything `rcfsim components` shows about a component type.
-#[derive(Debug, Clone, Copy)]
-pub struct ComponentInfo {
-    /// Type name (`resistor`).
-    pub type_name: &'static str,
-    /// The SPICE element letter, if it has one.
-    pub letter: Option<char>,
-    /// What it is.
-    pub doc: &'static str,
-    /// Terminals.
-    pub terminals: &'static [TerminalDecl],
-    /// Parameters.
-    pub params: &'static [ParamSpec],
-    /// Output quantities.
-    pub quantities: &'static [QuantityDecl],
 }
 
 /// Resolved parameter values, in table order.
@@ -170,27 +168,19 @@ impl ParamValues {
         let mut values: Vec<Option<f64>> = specs
             .iter()
             .map(|s| match s.default {
-                Default::Value(v) => Some(v),
+                ParamDefault::Value(v) => Some(v),
                 _ => None,
             })
             .collect();
         let mut is_given = vec![false; specs.len()];
         for &(name, v) in given {
             let k = find_param(specs, component, name)?;
-            specs[k]
-                .constraint
-                .check(v)
-                .map_err(|expected| BuildError::BadParameter {
-                    component: component.to_string(),
-                    param: specs[k].name.to_string(),
-                    value: v,
-                    expected: format!("expected {expected}"),
-                })?;
+            check_param(specs, component, name, v)?;
             values[k] = Some(v);
             is_given[k] = true;
         }
         for (k, s) in specs.iter().enumerate() {
-            if s.default == Default::Required && values[k].is_none() && texts[k].is_none() {
+            if s.default == ParamDefault::Required && values[k].is_none() && texts[k].is_none() {
                 return Err(BuildError::BadParameter {
                     component: component.to_string(),
                     param: s.name.to_string(),
@@ -229,11 +219,43 @@ impl ParamValues {
         self.texts[self.idx(name)].as_deref()
     }
 
+    /// A flag parameter ([`Constraint::Flag`]).
+    pub fn flag(&self, name: &str) -> bool {
+        self.get(name) != 0.0
+    }
+
     /// True when the user gave the parameter.
     pub fn given(&self, name: &str) -> bool {
         let k = self.idx(name);
         self.given[k] || self.texts[k].is_some()
     }
+}
+
+/// Check `value` for parameter `param` of `component` against its table
+/// entry: what a constructor called from Rust does, so that the table's
+/// constraint is the one validation of a value.
+pub fn check_param(specs: &[ParamSpec], component: &str, param: &str, value: f64) -> Result<f64, BuildError> {
+    let k = find_param(specs, component, param)?;
+    specs[k]
+        .constraint
+        .check(value)
+        .map_err(|expected| BuildError::BadParameter {
+            component: component.to_string(),
+            param: specs[k].name.to_string(),
+            value,
+            expected: format!("expected {expected}"),
+        })?;
+    Ok(value)
+}
+
+/// Check an optional value ([`check_param`] when it is given).
+pub fn check_opt(
+    specs: &[ParamSpec],
+    component: &str,
+    param: &str,
+    value: Option<f64>,
+) -> Result<Option<f64>, BuildError> {
+    value.map(|v| check_param(specs, component, param, v)).transpose()
 }
 
 /// The index of parameter `name` in `specs`, or an error with a "did you
@@ -254,38 +276,14 @@ fn find_param(specs: &[ParamSpec], component: &str, name: &str) -> Result<usize,
         })
 }
 
-/// The closest candidate to `name` by edit distance, if reasonably close.
-pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let name = name.to_ascii_lowercase();
-    candidates
-        .into_iter()
-        .map(|c| (levenshtein(&name, &c.to_ascii_lowercase()), c))
-        .filter(|&(d, c)| d <= 2.max(c.len() / 3))
-        .min_by_key(|&(d, _)| d)
-        .map(|(_, c)| c)
-}
-
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     static SPECS: [ParamSpec; 2] = [
-        ParamSpec::new("r", "Ohm", Default::Required, "resistance")
+        ParamSpec::new("r", "Ohm", ParamDefault::Required, "resistance")
             .aliases(&["resistance"])
             .constraint(Constraint::Positive),
-        ParamSpec::new("tc1", "1/K", Default::Value(0.0), "temperature coefficient"),
+        ParamSpec::new("tc1", "1/K", ParamDefault::Value(0.0), "temperature coefficient"),
     ];
 
     #[test]

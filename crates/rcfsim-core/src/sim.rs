@@ -15,10 +15,11 @@
 //!    the next step;
 //! 6. accept: record outputs, components commit, states rotate.
 
-use crate::component::{Accept, Component, Load, Mode, View};
+use crate::component::{Accept, Load, Mode, View};
 use crate::domain::{Nature, Variable};
 use crate::error::SimError;
 use crate::group::Components;
+use crate::instance::Instance;
 use crate::integrate::{Coeffs, Method, StateStore};
 use crate::linsolve::{FactorError, LinearSolver, SolverKind};
 use crate::matrix::{Pattern, Unknown};
@@ -368,7 +369,7 @@ impl Simulator {
             .map(|(i, _)| pattern.diag_pos[i])
             .collect();
         let nonlinear = comps.iter().any(|c| !c.is_linear());
-        let which = |f: &dyn Fn(&dyn Component) -> bool| -> Vec<usize> {
+        let which = |f: &dyn Fn(&dyn Instance) -> bool| -> Vec<usize> {
             (0..comps.len()).filter(|&i| f(comps.get(i))).collect()
         };
         let bp_comps = which(&|c| c.has_breakpoints());
@@ -448,7 +449,7 @@ impl Simulator {
     }
 
     /// The component at `index` (in the circuit's order).
-    pub fn component(&self, index: usize) -> &dyn Component {
+    pub fn component(&self, index: usize) -> &dyn Instance {
         self.comps.get(index)
     }
 

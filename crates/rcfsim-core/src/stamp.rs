@@ -2,7 +2,7 @@
 //! resistor, the damper and the thermal conductor alike; a through source
 //! the current source, the torque source and the heat-flow source.
 
-use crate::component::{Load, Setup};
+use crate::component::{Load, Setup, View};
 use crate::matrix::{Slot, Unknown};
 
 /// A conductance `g` between `a` and `b`: the through variable into `a` is
@@ -45,11 +45,30 @@ impl Conductance {
         l.add_b(self.a, ieq);
         l.add_b(self.b, -ieq);
     }
-    /// The across value `x_a − x_b`.
+    /// The across value `x_a − x_b` at the present iterate.
     #[inline]
     pub fn across(&self, l: &Load<'_>) -> f64 {
         l.x(self.a) - l.x(self.b)
     }
+    /// The across value `x_a − x_b` in a view (hooks, outputs).
+    #[inline]
+    pub fn across_in(&self, v: &View<'_>) -> f64 {
+        v.across(self.a, self.b)
+    }
+}
+
+/// One linearised row `f(x) = 0` (or a through variable `f(x)` into the
+/// row's node) at the present iterate: `G = ∂f/∂xₖ` at each slot and
+/// `b = Σ ∂f/∂xₖ·xₖ − f`, for `terms` = (slot, `∂f/∂xₖ`, `xₖ`). The
+/// battery's charge and voltage rows, a thermistor, a heat port.
+#[inline]
+pub fn linearized_row(l: &mut Load<'_>, row: Unknown, f: f64, terms: &[(Slot, f64, f64)]) {
+    let mut b = -f;
+    for &(s, d, x) in terms {
+        l.add_g(s, d);
+        b += d * x;
+    }
+    l.add_b(row, b);
 }
 
 /// A through source: `value` flows from `a` through the source to `b`

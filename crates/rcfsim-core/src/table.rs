@@ -114,7 +114,7 @@ impl CsvData {
                 line: Some(1),
                 message: format!(
                     "no column '{name}'{} (columns: {})",
-                    crate::param::suggest(name, self.headers.iter().map(String::as_str))
+                    crate::suggest::suggest(name, self.headers.iter().map(String::as_str))
                         .map(|s| format!(", did you mean '{s}'?"))
                         .unwrap_or_default(),
                     self.headers.join(", ")

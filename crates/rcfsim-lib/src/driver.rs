@@ -2,8 +2,9 @@
 //! a drive cycle by computing the wheel torque the vehicle needs.
 //!
 //! [`Driver`]: signal block with inputs `vref` (the cycle's speed, m/s),
-//! `v` (the vehicle's, m/s) and optionally `grade` (rad), and outputs
-//! `traction` and `brake` (wheel torques, N·m, both ≥ 0).
+//! `v` (the vehicle's, m/s) and `grade` (rad, a conditional terminal
+//! present with `grade_in=1`; else a flat road), and outputs `traction`
+//! and `brake` (wheel torques, N·m, both ≥ 0).
 //!
 //! ```text
 //! a_ref = (vref − w)/tf,  tf·dw/dt = vref − w        (filtered dvref/dt)
@@ -21,118 +22,114 @@
 //! Newton.
 
 use rcfsim_core::component::{
-    switch_state, Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+    switch_state, Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, InternalDecl, Load, Mode, QuantityDecl,
+    Setup, TerminalDecl, View,
 };
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::integrate::StateId;
 use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::param::{Constraint, ParamDefault, ParamSpec, ParamValues};
 use rcfsim_core::Component;
 
+/// The four always there, then the conditional grade input.
 const TERMS: [TerminalDecl; 5] = [
     TerminalDecl::new("vref", Domain::Signal),
     TerminalDecl::new("v", Domain::Signal),
     TerminalDecl::new("traction", Domain::Signal),
     TerminalDecl::new("brake", Domain::Signal),
-    TerminalDecl::optional("grade", Domain::Signal),
+    TerminalDecl::conditional("grade", Domain::Signal, "grade_in"),
 ];
+/// The integral part of the torque and the filtered reference speed.
 const STATES: [InternalDecl; 2] = [
-    InternalDecl {
-        name: "x",
-        nature: Nature::across(Domain::Signal),
-    },
-    InternalDecl {
-        name: "w",
-        nature: Nature::across(Domain::Signal),
-    },
+    InternalDecl::new("x", Nature::across(Domain::Signal)),
+    InternalDecl::new("w", Nature::across(Domain::Signal)),
 ];
 
-static PARAMS: [ParamSpec; 16] = [
-    ParamSpec::new("m", "kg", Default::Required, "vehicle mass").constraint(Constraint::Positive),
-    ParamSpec::new("r", "m", Default::Required, "wheel radius").constraint(Constraint::Positive),
-    ParamSpec::new("cd", "1", Default::Value(0.0), "drag coefficient").constraint(Constraint::NonNegative),
-    ParamSpec::new("area", "m^2", Default::Value(0.0), "frontal area").constraint(Constraint::NonNegative),
-    ParamSpec::new("rho", "kg/m^3", Default::Value(1.2), "air density").constraint(Constraint::NonNegative),
-    ParamSpec::new("cr", "1", Default::Value(0.0), "rolling-resistance coefficient")
+static PARAMS: [ParamSpec; 17] = [
+    ParamSpec::new("m", "kg", ParamDefault::Required, "vehicle mass").constraint(Constraint::Positive),
+    ParamSpec::new("r", "m", ParamDefault::Required, "wheel radius").constraint(Constraint::Positive),
+    ParamSpec::new("cd", "1", ParamDefault::Value(0.0), "drag coefficient").constraint(Constraint::NonNegative),
+    ParamSpec::new("area", "m^2", ParamDefault::Value(0.0), "frontal area").constraint(Constraint::NonNegative),
+    ParamSpec::new("rho", "kg/m^3", ParamDefault::Value(1.2), "air density").constraint(Constraint::NonNegative),
+    ParamSpec::new("cr", "1", ParamDefault::Value(0.0), "rolling-resistance coefficient")
         .constraint(Constraint::NonNegative),
-    ParamSpec::new("g", "m/s^2", Default::Value(9.81), "gravity").constraint(Constraint::Positive),
+    ParamSpec::new("g", "m/s^2", ParamDefault::Value(9.81), "gravity").constraint(Constraint::Positive),
     ParamSpec::new(
         "kp",
         "N*m*s/m",
-        Default::Required,
+        ParamDefault::Required,
         "proportional gain on the speed error (wheel torque per m/s)",
     )
     .constraint(Constraint::NonNegative),
     ParamSpec::new(
         "ki",
         "N*m/m",
-        Default::Required,
+        ParamDefault::Required,
         "integral gain (wheel torque per m of distance error)",
     )
     .constraint(Constraint::NonNegative),
     ParamSpec::new(
         "tf",
         "s",
-        Default::Value(0.5),
+        ParamDefault::Value(0.5),
         "time constant of the filtered reference acceleration",
     )
     .constraint(Constraint::Positive),
-    ParamSpec::new("t_max", "N*m", Default::Value(f64::INFINITY), "largest traction torque")
-        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "t_max",
+        "N*m",
+        ParamDefault::Value(f64::INFINITY),
+        "largest traction torque",
+    )
+    .constraint(Constraint::Positive),
     ParamSpec::new(
         "p_max",
         "W",
-        Default::Value(f64::INFINITY),
+        ParamDefault::Value(f64::INFINITY),
         "largest traction power at the wheels: the traction limit is min(t_max, p_max·r/v)",
     )
     .constraint(Constraint::Positive),
-    ParamSpec::new("b_max", "N*m", Default::Value(f64::INFINITY), "largest brake torque")
-        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "b_max",
+        "N*m",
+        ParamDefault::Value(f64::INFINITY),
+        "largest brake torque",
+    )
+    .constraint(Constraint::Positive),
     ParamSpec::new(
         "v_stop",
         "m/s",
-        Default::Value(0.05),
+        ParamDefault::Value(0.05),
         "below this reference speed the vehicle stands: reset",
     )
     .constraint(Constraint::Positive),
-    ParamSpec::new("b_stop", "N*m", Default::Value(0.0), "brake torque held while standing")
-        .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "b_stop",
+        "N*m",
+        ParamDefault::Value(0.0),
+        "brake torque held while standing",
+    )
+    .constraint(Constraint::NonNegative),
     ParamSpec::new(
         "feedforward",
         "0|1",
-        Default::Value(1.0),
+        ParamDefault::Value(1.0),
         "1: road-load feed-forward on (0: PI only)",
     )
     .constraint(Constraint::Range(0.0, 1.0)),
+    ParamSpec::flag(
+        "grade_in",
+        "1: the grade input terminal `grade` (rad) is present (else the feed-forward assumes a flat road)",
+    ),
 ];
 
 const Q: [QuantityDecl; 5] = [
-    QuantityDecl {
-        name: "torque",
-        unit: "N*m",
-        doc: "the wheel torque asked for, T (traction positive)",
-    },
-    QuantityDecl {
-        name: "feedforward",
-        unit: "N*m",
-        doc: "its feed-forward part r·F_ff",
-    },
-    QuantityDecl {
-        name: "x",
-        unit: "N*m",
-        doc: "its integral part",
-    },
-    QuantityDecl {
-        name: "error",
-        unit: "m/s",
-        doc: "speed error vref − v",
-    },
-    QuantityDecl {
-        name: "stopped",
-        unit: "1",
-        doc: "1 while standing (integrator reset), else 0",
-    },
+    QuantityDecl::new("torque", "N*m", "the wheel torque asked for, T (traction positive)"),
+    QuantityDecl::new("feedforward", "N*m", "its feed-forward part r·F_ff"),
+    QuantityDecl::new("x", "N*m", "its integral part"),
+    QuantityDecl::new("error", "m/s", "speed error vref − v"),
+    QuantityDecl::new("stopped", "1", "1 while standing (integrator reset), else 0"),
 ];
 
 /// Which branch of the output split is active.
@@ -147,6 +144,37 @@ enum Region {
     Brake,
     /// Brake limited to b_max.
     BrakeMax,
+}
+
+// The columns of a row of the driver's slots: the torque's five inputs in
+// the order of `Torque::d`, then the two outputs.
+const VREF: usize = 0;
+const V: usize = 1;
+const X: usize = 3;
+const W: usize = 4;
+const OUT: usize = 5;
+
+/// The wiring of a [`Driver`].
+#[derive(Debug, Clone, Copy)]
+pub struct DriverWiring {
+    vref: Unknown,
+    v: Unknown,
+    traction: Unknown,
+    brake: Unknown,
+    /// The grade input, when its terminal is present.
+    grade: Option<Unknown>,
+    /// The integral part of the torque (internal).
+    x: Unknown,
+    /// The filtered reference speed (internal).
+    w: Unknown,
+    /// Rows traction, brake, x, w against columns vref, v, grade, x, w,
+    /// traction, brake (an absent grade's column is the reference node:
+    /// those slots are the trash entry).
+    slots: [[Slot; 7]; 4],
+    /// `x` (its derivative is `ki·(vref − v)`).
+    integral: StateId,
+    /// `tf·w`.
+    filter: StateId,
 }
 
 /// The automatic driver.
@@ -168,14 +196,9 @@ pub struct Driver {
     v_stop: f64,
     b_stop: f64,
     ff: bool,
-    has_grade: bool,
+    /// The `grade` terminal is present.
+    grade_in: bool,
     region: Region,
-    /// vref, v, traction, brake, grade, x, w.
-    u: [Unknown; 7],
-    /// Rows traction, brake, x, w against columns vref, v, grade, x, w,
-    /// traction, brake.
-    slots: Option<[[Slot; 7]; 4]>,
-    states: Option<[StateId; 2]>,
 }
 
 /// Partial derivatives of the requested torque over (vref, v, grade, x, w).
@@ -185,20 +208,18 @@ struct Torque {
     ff: f64,
 }
 
-impl Driver {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Driver {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "driver",
         letter: None,
-        doc: "automatic driver: PI on the speed error plus the road-load feed-forward of the reference; traction and brake wheel torques; integrator reset at standstill",
+        doc: "automatic driver: PI on the speed error plus the road-load feed-forward of the reference; traction and brake wheel torques; integrator reset at standstill; grade input with grade_in=1",
         terminals: &TERMS,
+        internals: &STATES,
         params: &PARAMS,
         quantities: &Q,
     };
 
-    /// From resolved parameters; `has_grade` when the optional grade input
-    /// is connected.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
         Ok(Driver {
             name: name.into(),
             m: p.get("m"),
@@ -215,17 +236,16 @@ impl Driver {
             v_stop: p.get("v_stop"),
             b_stop: p.get("b_stop"),
             ff: p.get("feedforward") != 0.0,
-            has_grade: false,
+            grade_in: p.flag("grade_in"),
             region: Region::Stopped,
-            u: [Unknown::GROUND; 7],
-            slots: None,
-            states: None,
         })
     }
+}
 
-    /// With the grade input connected (the optional fifth terminal).
+impl Driver {
+    /// With the `grade` input terminal (`grade_in=1`) or without.
     pub fn with_grade(mut self, on: bool) -> Self {
-        self.has_grade = on;
+        self.grade_in = on;
         self
     }
 
@@ -265,15 +285,15 @@ impl Driver {
         Torque { t, d, ff }
     }
 
-    fn inputs(&self, v: &View<'_>, prev: bool) -> [f64; 5] {
-        let [vr, vv, _, _, gr, x, w] = self.u;
+    /// (vref, v, grade, x, w) at the present point or the last accepted one.
+    fn inputs(&self, w: &DriverWiring, v: &View<'_>, prev: bool) -> [f64; 5] {
         let get = |u: Unknown| if prev { v.x_prev(u) } else { v.x(u) };
-        let grade = if self.has_grade { get(gr) } else { 0.0 };
-        [get(vr), get(vv), grade, get(x), get(w)]
+        let grade = w.grade.map_or(0.0, get);
+        [get(w.vref), get(w.v), grade, get(w.x), get(w.w)]
     }
 
-    fn requested(&self, v: &View<'_>, prev: bool) -> f64 {
-        let [a, b, c, d, e] = self.inputs(v, prev);
+    fn requested(&self, w: &DriverWiring, v: &View<'_>, prev: bool) -> f64 {
+        let [a, b, c, d, e] = self.inputs(w, v, prev);
         self.torque(a, b, c, d, e).t
     }
 
@@ -313,35 +333,70 @@ impl Driver {
         }
     }
 
-    fn next_region(&self, v: &View<'_>) -> Region {
-        self.region_for(v.x(self.u[0]), v.x(self.u[1]), self.requested(v, false))
+    fn next_region(&self, w: &DriverWiring, v: &View<'_>) -> Region {
+        self.region_for(v.x(w.vref), v.x(w.v), self.requested(w, v, false))
     }
 
     /// The requested torque less the threshold between two regions, at
     /// the previous or present point (its sign change locates the event).
-    fn margin(&self, v: &View<'_>, prev: bool, a: Region, b: Region) -> f64 {
-        let t = self.requested(v, prev);
-        let vv = if prev { v.x_prev(self.u[1]) } else { v.x(self.u[1]) };
+    fn margin(&self, w: &DriverWiring, v: &View<'_>, prev: bool, a: Region, b: Region) -> f64 {
+        let t = self.requested(w, v, prev);
+        let vv = if prev { v.x_prev(w.v) } else { v.x(w.v) };
         match (a, b) {
             (Region::TractionMax, _) | (_, Region::TractionMax) => t - self.t_limit(vv).0,
             (Region::BrakeMax, _) | (_, Region::BrakeMax) => t + self.b_max,
             _ => t,
         }
     }
+
+    /// Event hook: where in the step the region changes (the reference
+    /// crossing `v_stop`, or the torque crossing a region's threshold).
+    fn region_change(&self, w: &DriverWiring, v: &View<'_>) -> Option<f64> {
+        let next = self.next_region(w, v);
+        if next == self.region {
+            return None;
+        }
+        let (vr0, vr1) = (v.x_prev(w.vref), v.x(w.vref));
+        if (next == Region::Stopped) != (self.region == Region::Stopped) {
+            return Some(v.crossing_time(vr0, vr1, self.v_stop));
+        }
+        let (m0, m1) = (
+            self.margin(w, v, true, self.region, next),
+            self.margin(w, v, false, self.region, next),
+        );
+        Some(v.crossing_time(m0, m1, 0.0))
+    }
+
+    /// Accept hook: take the region of the accepted point.
+    fn accept_step(&mut self, w: &DriverWiring, a: &mut Accept<'_>) {
+        let next = self.next_region(w, a.view());
+        a.switch(&mut self.region, next);
+    }
+
+    /// Settle hook: the region of the solution.
+    fn settle_region(&mut self, w: &DriverWiring, v: &View<'_>) -> bool {
+        let next = self.next_region(w, v);
+        switch_state(&mut self.region, next)
+    }
 }
 
 impl Component for Driver {
+    type Wiring = DriverWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_region),
+        event_time: Some(Self::region_change),
+        ..Hooks::NONE
+    };
+
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
     fn terminals(&self) -> &[TerminalDecl] {
-        &TERMS[..4 + usize::from(self.has_grade)]
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        &STATES
+        &TERMS[..4 + usize::from(self.grade_in)]
     }
     fn topology(&self) -> Vec<Branch> {
         vec![
@@ -352,25 +407,29 @@ impl Component for Driver {
     fn is_linear(&self) -> bool {
         false
     }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (vr, v, tr, br) = (s.terminal(0), s.terminal(1), s.terminal(2), s.terminal(3));
-        let gr = if self.has_grade { s.terminal(4) } else { Unknown::GROUND };
+    fn setup(&self, s: &mut Setup<'_>) -> Result<DriverWiring, BuildError> {
+        let (vref, v, traction, brake) = (s.terminal(0), s.terminal(1), s.terminal(2), s.terminal(3));
+        let grade = s.port("grade");
         let (x, w) = (s.internal(0), s.internal(1));
-        self.u = [vr, v, tr, br, gr, x, w];
-        let cols = [vr, v, gr, x, w, tr, br];
-        self.slots = Some([tr, br, x, w].map(|row| cols.map(|c| s.slot(row, c))));
-        self.states = Some([
-            s.linear_state("driver integral", 1e-9, &[(x, 1.0)]),
-            s.linear_state("reference filter", 1e-9, &[(w, self.tf)]),
-        ]);
-        Ok(())
+        let cols = [vref, v, grade.unwrap_or(Unknown::GROUND), x, w, traction, brake];
+        let slots = [traction, brake, x, w].map(|row| cols.map(|c| s.slot(row, c)));
+        Ok(DriverWiring {
+            vref,
+            v,
+            traction,
+            brake,
+            grade,
+            x,
+            w,
+            slots,
+            integral: s.linear_state("driver integral", 1e-9, &[(x, 1.0)]),
+            filter: s.linear_state("reference filter", 1e-9, &[(w, self.tf)]),
+        })
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let g = self.slots.expect("set up");
-        let [sx, sw] = self.states.expect("set up");
-        let [vr, vv, tr, br, gr, x, w] = self.u;
-        let grade = if self.has_grade { l.x(gr) } else { 0.0 };
-        let xin = [l.x(vr), l.x(vv), grade, l.x(x), l.x(w)];
+    fn load(&mut self, w: &DriverWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let g = &w.slots;
+        let grade = w.grade.map_or(0.0, |u| l.x(u));
+        let xin = [l.x(w.vref), l.x(w.v), grade, l.x(w.x), l.x(w.w)];
         let tq = self.torque(xin[0], xin[1], xin[2], xin[3], xin[4]);
         let tran = l.mode() == Mode::Tran;
         // Output rows: y − f(inputs) = 0, linearised: G = [−∂f; 1 on y],
@@ -387,92 +446,62 @@ impl Component for Driver {
             Region::Traction => (lin(tq.t, tq.d, 1.0), zero),
             Region::TractionMax => {
                 // y = t_limit(v), linearised in v.
-                let (tl, dtl) = self.t_limit(xin[1]);
-                (([0.0, -dtl, 0.0, 0.0, 0.0], tl - dtl * xin[1]), zero)
+                let (tl, dtl) = self.t_limit(xin[V]);
+                (([0.0, -dtl, 0.0, 0.0, 0.0], tl - dtl * xin[V]), zero)
             }
             Region::Brake => (zero, lin(tq.t, tq.d, -1.0)),
             Region::BrakeMax => (zero, ([0.0; 5], self.b_max)),
         };
         for (k, (coef, rhs)) in [tr_row, br_row].into_iter().enumerate() {
-            let row = if k == 0 { tr } else { br };
+            let row = if k == 0 { w.traction } else { w.brake };
             for (c, v) in coef.iter().enumerate() {
                 l.add_g(g[k][c], *v);
             }
-            l.add_g(g[k][5 + k], 1.0);
+            l.add_g(g[k][OUT + k], 1.0);
             l.add_b(row, rhs);
         }
         // Integral row: dx/dt = ki·(vref − v), x = 0 while standing and at
         // the operating point.
-        let xv = l.x(x);
-        let (qd, a0) = l.integrate(sx, xv);
+        let xv = l.x(w.x);
+        let (qd, a0) = l.integrate(w.integral, xv);
         // The integral stops while the output sits on a limit (clamping
         // anti-windup: the powertrain cannot give more).
         let integrating = matches!(self.region, Region::Traction | Region::Brake);
+        let gx = &g[2];
         if tran && integrating {
-            l.add_g(g[2][3], a0);
-            l.add_g(g[2][0], -self.ki);
-            l.add_g(g[2][1], self.ki);
-            l.add_b(x, a0 * xv - qd);
+            l.add_g(gx[X], a0);
+            l.add_g(gx[VREF], -self.ki);
+            l.add_g(gx[V], self.ki);
+            l.add_b(w.x, a0 * xv - qd);
         } else if tran && self.region != Region::Stopped {
             // Held: dx/dt = 0.
-            l.add_g(g[2][3], a0);
-            l.add_b(x, a0 * xv - qd);
+            l.add_g(gx[X], a0);
+            l.add_b(w.x, a0 * xv - qd);
         } else {
-            l.add_g(g[2][3], 1.0);
+            l.add_g(gx[X], 1.0);
         }
         // Reference filter: tf·dw/dt + w − vref = 0 (w = vref at the
         // operating point).
-        let wv = l.x(w);
-        let (qd, a0) = l.integrate(sw, self.tf * wv);
+        let gw = &g[3];
+        let wv = l.x(w.w);
+        let (qd, a0) = l.integrate(w.filter, self.tf * wv);
         if tran {
-            l.add_g(g[3][4], a0 * self.tf + 1.0);
-            l.add_b(w, a0 * self.tf * wv - qd);
+            l.add_g(gw[W], a0 * self.tf + 1.0);
+            l.add_b(w.w, a0 * self.tf * wv - qd);
         } else {
-            l.add_g(g[3][4], 1.0);
+            l.add_g(gw[W], 1.0);
         }
-        l.add_g(g[3][0], -1.0);
+        l.add_g(gw[VREF], -1.0);
         Ok(())
     }
-    fn has_events(&self) -> bool {
-        true
-    }
-    fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let next = self.next_region(v);
-        if next == self.region {
-            return None;
-        }
-        let (vr0, vr1) = (v.x_prev(self.u[0]), v.x(self.u[0]));
-        if (next == Region::Stopped) != (self.region == Region::Stopped) {
-            return Some(v.crossing_time(vr0, vr1, self.v_stop));
-        }
-        let (m0, m1) = (
-            self.margin(v, true, self.region, next),
-            self.margin(v, false, self.region, next),
-        );
-        Some(v.crossing_time(m0, m1, 0.0))
-    }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        let next = self.next_region(a.view());
-        a.switch(&mut self.region, next);
-    }
-    fn settle(&mut self, v: &View<'_>) -> bool {
-        let next = self.next_region(v);
-        switch_state(&mut self.region, next)
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &Q
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let i = self.inputs(v, false);
+    fn quantity(&self, w: &DriverWiring, k: usize, v: &View<'_>) -> f64 {
+        let i = self.inputs(w, v, false);
         let tq = self.torque(i[0], i[1], i[2], i[3], i[4]);
         match k {
             0 => tq.t,
             1 => tq.ff,
-            2 => i[3],
-            3 => i[0] - i[1],
+            2 => i[X],
+            3 => i[VREF] - i[V],
             _ => f64::from(u8::from(self.region == Region::Stopped)),
         }
     }

@@ -29,175 +29,167 @@
 //! steps) and the efficiency are named quantities.
 
 use rcfsim_core::component::{
-    Accept, Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View,
+    Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, InternalDecl, Load, Mode, QuantityDecl, Setup,
+    TerminalDecl, View,
 };
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::integrate::StateId;
 use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
-use rcfsim_core::table::{CsvData, Extrapolation, Table1, Table2};
+use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
+use rcfsim_core::table::{CsvData, Extrapolation, Table1, Table2, TableError};
 use rcfsim_core::Component;
-
-const TERMS: [TerminalDecl; 2] = [
-    TerminalDecl::new("shaft", Domain::Rotational),
-    TerminalDecl::new("cmd", Domain::Signal),
-];
-const TORQUE: [InternalDecl; 1] = [InternalDecl {
-    name: "tau",
-    nature: Nature::through(Domain::Rotational),
-}];
+use std::path::Path;
 
 static PARAMS: [ParamSpec; 20] = [
     ParamSpec::new(
         "fuel_map",
         "path",
-        Default::Required,
+        ParamDefault::Required,
         "fuel map CSV in long form (speed, torque, fuel rate or BSFC), e.g. ADVISOR's engine_map_FC_CI171.csv",
     )
     .constraint(Constraint::File),
-    ParamSpec::new("x", "column", Default::Unset, "map speed column (default speed_rad_s)")
-        .constraint(Constraint::Text),
-    ParamSpec::new("y", "column", Default::Unset, "map torque column (default torque_nm)").constraint(Constraint::Text),
-    ParamSpec::new("z", "column", Default::Unset, "map fuel column (default fuel_g_per_s)")
-        .constraint(Constraint::Text),
+    ParamSpec::new(
+        "x",
+        "column",
+        ParamDefault::Unset,
+        "map speed column (default speed_rad_s)",
+    )
+    .constraint(Constraint::Text),
+    ParamSpec::new(
+        "y",
+        "column",
+        ParamDefault::Unset,
+        "map torque column (default torque_nm)",
+    )
+    .constraint(Constraint::Text),
+    ParamSpec::new(
+        "z",
+        "column",
+        ParamDefault::Unset,
+        "map fuel column (default fuel_g_per_s)",
+    )
+    .constraint(Constraint::Text),
     ParamSpec::new(
         "z_unit",
         "g/s|g/kWh",
-        Default::Unset,
+        ParamDefault::Unset,
         "unit of the fuel column: g/s (default) or g/kWh (BSFC)",
     )
     .constraint(Constraint::Text),
     ParamSpec::new(
         "wot",
         "path",
-        Default::Required,
+        ParamDefault::Required,
         "wide-open-throttle curve CSV (speed, max torque[, closed-throttle torque])",
     )
     .constraint(Constraint::File),
     ParamSpec::new(
         "wot_x",
         "column",
-        Default::Unset,
+        ParamDefault::Unset,
         "WOT speed column (default speed_rad_s)",
     )
     .constraint(Constraint::Text),
     ParamSpec::new(
         "wot_y",
         "column",
-        Default::Unset,
+        ParamDefault::Unset,
         "WOT torque column (default torque_max_nm)",
     )
     .constraint(Constraint::Text),
     ParamSpec::new(
         "ct_y",
         "column",
-        Default::Unset,
+        ParamDefault::Unset,
         "closed-throttle torque column (default closed_throttle_torque_nm if present, else no motoring torque)",
     )
     .constraint(Constraint::Text),
     ParamSpec::new(
         "trq_scale",
         "1",
-        Default::Value(1.0),
+        ParamDefault::Value(1.0),
         "torque scale factor (ADVISOR fc_trq_scale)",
     )
     .constraint(Constraint::Positive),
     ParamSpec::new(
         "spd_scale",
         "1",
-        Default::Value(1.0),
+        ParamDefault::Value(1.0),
         "speed scale factor (ADVISOR fc_spd_scale)",
     )
     .constraint(Constraint::Positive),
     ParamSpec::new(
         "p_max",
         "W",
-        Default::Value(f64::INFINITY),
+        ParamDefault::Value(f64::INFINITY),
         "power limit on the WOT torque",
     )
     .constraint(Constraint::Positive),
     ParamSpec::new(
         "w_max",
         "rad/s",
-        Default::Unset,
+        ParamDefault::Unset,
         "governed maximum speed (default the WOT curve's last speed)",
     )
     .constraint(Constraint::Positive),
     ParamSpec::new(
         "w_idle",
         "rad/s",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "idle speed of the idle governor",
     )
     .constraint(Constraint::NonNegative),
     ParamSpec::new(
         "g_idle",
         "N*m*s/rad",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "idle governor gain: torque added per rad/s below w_idle (0: off)",
     )
     .constraint(Constraint::NonNegative),
-    ParamSpec::new("t", "s", Default::Value(1.5), "time constant of the torque response")
-        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "t",
+        "s",
+        ParamDefault::Value(1.5),
+        "time constant of the torque response",
+    )
+    .constraint(Constraint::Positive),
     ParamSpec::new(
         "j",
         "kg*m^2",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "rotor inertia (0: none; put it on the shaft node instead)",
     )
     .constraint(Constraint::NonNegative),
-    ParamSpec::new("density", "g/L", Default::Value(850.0), "fuel density").constraint(Constraint::Positive),
-    ParamSpec::new("lhv", "J/g", Default::Value(43000.0), "fuel lower heating value").constraint(Constraint::Positive),
-    ParamSpec::new("tic", "N*m", Default::Unset, "initial torque (with UIC; default 0)"),
+    ParamSpec::new("density", "g/L", ParamDefault::Value(850.0), "fuel density").constraint(Constraint::Positive),
+    ParamSpec::new("lhv", "J/g", ParamDefault::Value(43000.0), "fuel lower heating value")
+        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "tic",
+        "N*m",
+        ParamDefault::Unset,
+        "initial torque (with UIC; default 0)",
+    ),
 ];
 
-const Q: [QuantityDecl; 9] = [
-    QuantityDecl {
-        name: "torque",
-        unit: "N*m",
-        doc: "torque delivered to the shaft",
-    },
-    QuantityDecl {
-        name: "speed",
-        unit: "rad/s",
-        doc: "shaft speed",
-    },
-    QuantityDecl {
-        name: "power",
-        unit: "W",
-        doc: "mechanical power delivered, torque·speed",
-    },
-    QuantityDecl {
-        name: "fuel_rate",
-        unit: "g/s",
-        doc: "fuel mass flow",
-    },
-    QuantityDecl {
-        name: "fuel",
-        unit: "L",
-        doc: "cumulative fuel since the start of the transient",
-    },
-    QuantityDecl {
-        name: "fuel_power",
-        unit: "W",
-        doc: "fuel power, fuel_rate·LHV",
-    },
-    QuantityDecl {
-        name: "efficiency",
-        unit: "1",
-        doc: "power/fuel_power (0 when no fuel flows)",
-    },
-    QuantityDecl {
-        name: "limit",
-        unit: "N*m",
-        doc: "WOT torque at this speed (with the power limit and the governor)",
-    },
-    QuantityDecl {
-        name: "demand",
-        unit: "N*m",
-        doc: "the torque the lag follows: the command (plus the idle governor) within the limits",
-    },
+const QUANTITIES: [QuantityDecl; 9] = [
+    QuantityDecl::new("torque", "N*m", "torque delivered to the shaft"),
+    QuantityDecl::new("speed", "rad/s", "shaft speed"),
+    QuantityDecl::new("power", "W", "mechanical power delivered, torque·speed"),
+    QuantityDecl::new("fuel_rate", "g/s", "fuel mass flow"),
+    QuantityDecl::new("fuel", "L", "cumulative fuel since the start of the transient"),
+    QuantityDecl::new("fuel_power", "W", "fuel power, fuel_rate·LHV"),
+    QuantityDecl::new("efficiency", "1", "power/fuel_power (0 when no fuel flows)"),
+    QuantityDecl::new(
+        "limit",
+        "N*m",
+        "WOT torque at this speed (with the power limit and the governor)",
+    ),
+    QuantityDecl::new(
+        "demand",
+        "N*m",
+        "the torque the lag follows: the command (plus the idle governor) within the limits",
+    ),
 ];
 
 /// A map-based internal combustion engine.
@@ -219,11 +211,24 @@ pub struct Engine {
     tic: Option<f64>,
     /// Cumulative fuel (g) up to the last accepted step.
     fuel_g: f64,
-    /// shaft, cmd, τ.
-    u: [Unknown; 3],
-    /// (τ,τ) (τ,ω) (τ,cmd) (ω,τ) (ω,ω).
-    slots: Option<[Slot; 5]>,
-    states: Option<[StateId; 2]>,
+}
+
+/// The wiring of an [`Engine`].
+#[derive(Debug, Clone, Copy)]
+pub struct EngineWiring {
+    shaft: Unknown,
+    cmd: Unknown,
+    /// The delivered torque (internal).
+    tau: Unknown,
+    /// The torque row against τ, ω and cmd; the shaft row against τ and ω.
+    tau_tau: Slot,
+    tau_w: Slot,
+    tau_cmd: Slot,
+    w_tau: Slot,
+    w_w: Slot,
+    /// `T·τ` (the lag) and `J·ω`.
+    lag: StateId,
+    momentum: StateId,
 }
 
 /// The derivative of `clamp(v, lo, hi)` in v, lo and hi.
@@ -237,17 +242,86 @@ fn clamp_d(v: f64, lo: f64, hi: f64) -> (f64, [f64; 3]) {
     }
 }
 
-impl Engine {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Engine {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "engine",
         letter: None,
         doc: "map-based combustion engine: torque command through a first-order lag within the WOT and closed-throttle curves; fuel from a map; cumulative litres",
-        terminals: &TERMS,
+        terminals: &[
+            TerminalDecl::new("shaft", Domain::Rotational),
+            TerminalDecl::new("cmd", Domain::Signal),
+        ],
+        internals: &[InternalDecl::new("tau", Nature::through(Domain::Rotational))],
         params: &PARAMS,
-        quantities: &Q,
+        quantities: &QUANTITIES,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let err = |e: TableError| BuildError::Reference {
+            component: name.into(),
+            message: e.to_string(),
+        };
+        let bad = |param: &str, value: f64, expected: &str| BuildError::BadParameter {
+            component: name.into(),
+            param: param.into(),
+            value,
+            expected: expected.into(),
+        };
+        let (st, sw) = (p.get("trq_scale"), p.get("spd_scale"));
+        let bsfc = match p.text("z_unit").unwrap_or("g/s") {
+            "g/s" => false,
+            "g/kWh" | "g/kwh" => true,
+            _ => return Err(bad("z_unit", f64::NAN, "g/s or g/kWh")),
+        };
+        let map_path = p.text("fuel_map").unwrap_or_default();
+        let data = CsvData::read(Path::new(map_path)).map_err(err)?;
+        let zcol = p
+            .text("z")
+            .unwrap_or(if bsfc { "bsfc_g_per_kwh" } else { "fuel_g_per_s" });
+        let mut fuel = data
+            .table2(
+                p.text("x").unwrap_or("speed_rad_s"),
+                p.text("y").unwrap_or("torque_nm"),
+                zcol,
+            )
+            .map_err(err)?;
+        // ADVISOR's maps extrapolate linearly beyond the grid.
+        fuel.extrapolation = Extrapolation::Linear;
+        // A BSFC is per unit of power: only the axes scale.
+        let fuel = fuel.scaled(sw, st, if bsfc { 1.0 } else { sw * st });
+        let wot_path = p.text("wot").unwrap_or_default();
+        let wdata = CsvData::read(Path::new(wot_path)).map_err(err)?;
+        let wx = p.text("wot_x").unwrap_or("speed_rad_s");
+        let wot = wdata
+            .table1(Some(wx), Some(p.text("wot_y").unwrap_or("torque_max_nm")))
+            .map_err(err)?
+            .scaled(sw, st);
+        let ct = match p.text("ct_y") {
+            Some(col) => Some(wdata.table1(Some(wx), Some(col)).map_err(err)?),
+            None => wdata.table1(Some(wx), Some("closed_throttle_torque_nm")).ok(),
+        }
+        .map(|t| t.scaled(sw, st));
+        // A data check, not a table constraint: motoring torques are ≤ 0.
+        if ct.as_ref().is_some_and(|t| t.y().iter().any(|&v| v > 0.0)) {
+            return Err(bad("ct_y", f64::NAN, "a closed-throttle torque column of values ≤ 0"));
+        }
+        let mut e = Self::new(name, fuel, wot, ct);
+        e.bsfc = bsfc;
+        e.p_max = p.get("p_max");
+        if let Some(w) = p.opt("w_max") {
+            e.w_max = w;
+        }
+        e.w_idle = p.get("w_idle");
+        e.g_idle = p.get("g_idle");
+        e.t = p.get("t");
+        e.j = p.get("j");
+        e.density = p.get("density");
+        e.lhv = p.get("lhv");
+        e.tic = p.opt("tic");
+        Ok(e)
+    }
+}
 
+impl Engine {
     /// An engine from its tables (already scaled): fuel rate in g/s over
     /// (speed, torque), WOT and closed-throttle curves over speed.
     pub fn new(name: &str, fuel: Table2, wot: Table1, ct: Option<Table1>) -> Self {
@@ -268,87 +342,19 @@ impl Engine {
             lhv: 43000.0,
             tic: None,
             fuel_g: 0.0,
-            u: [Unknown::GROUND; 3],
-            slots: None,
-            states: None,
         }
     }
 
-    /// The power limit (W).
-    pub fn with_power_limit(mut self, p_max: f64) -> Self {
-        self.p_max = p_max;
-        self
+    /// The power limit (W), checked against the parameter table.
+    pub fn with_power_limit(mut self, p_max: f64) -> Result<Self, BuildError> {
+        self.p_max = check_param(Self::DESCRIPTOR.params, &self.name, "p_max", p_max)?;
+        Ok(self)
     }
 
-    /// The torque time constant (s).
-    pub fn with_time_constant(mut self, t: f64) -> Self {
-        self.t = t;
-        self
-    }
-
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        let err = |e: rcfsim_core::table::TableError| BuildError::Reference {
-            component: name.into(),
-            message: e.to_string(),
-        };
-        let bad = |param: &str, value: f64, expected: &str| BuildError::BadParameter {
-            component: name.into(),
-            param: param.into(),
-            value,
-            expected: expected.into(),
-        };
-        let (st, sw) = (p.get("trq_scale"), p.get("spd_scale"));
-        let bsfc = match p.text("z_unit").unwrap_or("g/s") {
-            "g/s" => false,
-            "g/kWh" | "g/kwh" => true,
-            _ => return Err(bad("z_unit", f64::NAN, "g/s or g/kWh")),
-        };
-        let map_path = p.text("fuel_map").unwrap_or_default();
-        let data = CsvData::read(std::path::Path::new(map_path)).map_err(err)?;
-        let zcol = p
-            .text("z")
-            .unwrap_or(if bsfc { "bsfc_g_per_kwh" } else { "fuel_g_per_s" });
-        let mut fuel = data
-            .table2(
-                p.text("x").unwrap_or("speed_rad_s"),
-                p.text("y").unwrap_or("torque_nm"),
-                zcol,
-            )
-            .map_err(err)?;
-        // ADVISOR's maps extrapolate linearly beyond the grid.
-        fuel.extrapolation = Extrapolation::Linear;
-        // A BSFC is per unit of power: only the axes scale.
-        let fuel = fuel.scaled(sw, st, if bsfc { 1.0 } else { sw * st });
-        let wot_path = p.text("wot").unwrap_or_default();
-        let wdata = CsvData::read(std::path::Path::new(wot_path)).map_err(err)?;
-        let wx = p.text("wot_x").unwrap_or("speed_rad_s");
-        let wot = wdata
-            .table1(Some(wx), Some(p.text("wot_y").unwrap_or("torque_max_nm")))
-            .map_err(err)?
-            .scaled(sw, st);
-        let ct = match p.text("ct_y") {
-            Some(col) => Some(wdata.table1(Some(wx), Some(col)).map_err(err)?),
-            None => wdata.table1(Some(wx), Some("closed_throttle_torque_nm")).ok(),
-        }
-        .map(|t| t.scaled(sw, st));
-        if ct.as_ref().is_some_and(|t| t.y().iter().any(|&v| v > 0.0)) {
-            return Err(bad("ct_y", f64::NAN, "a closed-throttle torque column of values ≤ 0"));
-        }
-        let mut e = Self::new(name, fuel, wot, ct);
-        e.bsfc = bsfc;
-        e.p_max = p.get("p_max");
-        if let Some(w) = p.opt("w_max") {
-            e.w_max = w;
-        }
-        e.w_idle = p.get("w_idle");
-        e.g_idle = p.get("g_idle");
-        e.t = p.get("t");
-        e.j = p.get("j");
-        e.density = p.get("density");
-        e.lhv = p.get("lhv");
-        e.tic = p.opt("tic");
-        Ok(e)
+    /// The torque time constant (s), checked against the parameter table.
+    pub fn with_time_constant(mut self, t: f64) -> Result<Self, BuildError> {
+        self.t = check_param(Self::DESCRIPTOR.params, &self.name, "t", t)?;
+        Ok(self)
     }
 
     /// `(τ_wot(ω), dτ_wot/dω)` with the power limit and the governor.
@@ -395,35 +401,40 @@ impl Engine {
         rate.max(0.0)
     }
 
-    fn vals(&self, v: &View<'_>) -> (f64, f64) {
-        (v.x(self.u[0]), v.x(self.u[2]))
+    /// `(ω, τ)`.
+    fn vals(w: &EngineWiring, v: &View<'_>) -> (f64, f64) {
+        (v.x(w.shaft), v.x(w.tau))
     }
 
     /// Fuel burnt (g) up to the view's time: the committed sum plus the
     /// present step's trapezoid (zero once the step is accepted).
-    fn fuel_grams(&self, v: &View<'_>) -> f64 {
+    fn fuel_grams(&self, wr: &EngineWiring, v: &View<'_>) -> f64 {
         let h = v.time() - v.time_prev();
         if v.mode() != Mode::Tran || h <= 0.0 {
             return self.fuel_g;
         }
-        let (w0, t0) = (v.x_prev(self.u[0]), v.x_prev(self.u[2]));
-        let (w1, t1) = self.vals(v);
+        let (w0, t0) = (v.x_prev(wr.shaft), v.x_prev(wr.tau));
+        let (w1, t1) = Self::vals(wr, v);
         self.fuel_g + 0.5 * h * (self.fuel_rate(w0, t0) + self.fuel_rate(w1, t1))
+    }
+
+    /// Accept hook: commit the step's fuel.
+    fn accept_step(&mut self, wr: &EngineWiring, a: &mut Accept<'_>) {
+        self.fuel_g = self.fuel_grams(wr, a.view());
     }
 }
 
 impl Component for Engine {
+    type Wiring = EngineWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        ..Hooks::NONE
+    };
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TERMS
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        &TORQUE
     }
     fn topology(&self) -> Vec<Branch> {
         // A torque source on the shaft (with its inertia, a storage path);
@@ -438,61 +449,59 @@ impl Component for Engine {
     fn is_linear(&self) -> bool {
         false
     }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+    fn setup(&self, s: &mut Setup<'_>) -> Result<EngineWiring, BuildError> {
         let (w, c, t) = (s.terminal(0), s.terminal(1), s.internal(0));
-        self.u = [w, c, t];
-        self.slots = Some([s.slot(t, t), s.slot(t, w), s.slot(t, c), s.slot(w, t), s.slot(w, w)]);
-        self.states = Some([
-            s.linear_state("engine torque", 1e-9, &[(t, self.t)]),
-            s.linear_state("engine momentum", 1e-9, &[(w, self.j)]),
-        ]);
-        Ok(())
+        let (tau_tau, tau_w, tau_cmd) = (s.slot(t, t), s.slot(t, w), s.slot(t, c));
+        let (w_tau, w_w) = (s.slot(w, t), s.slot(w, w));
+        let lag = s.linear_state("engine torque", 1e-9, &[(t, self.t)]);
+        let momentum = s.linear_state("engine momentum", 1e-9, &[(w, self.j)]);
+        Ok(EngineWiring {
+            shaft: w,
+            cmd: c,
+            tau: t,
+            tau_tau,
+            tau_w,
+            tau_cmd,
+            w_tau,
+            w_w,
+            lag,
+            momentum,
+        })
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
-        let [st, sm] = self.states.expect("set up");
-        let [w, c, t] = self.u;
+    fn load(&mut self, wr: &EngineWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (w, c, t) = (wr.shaft, wr.cmd, wr.tau);
         let (wv, cv, tv0) = (l.x(w), l.x(c), l.x(t));
         let tv = if l.mode() == Mode::InitUic {
             self.tic.unwrap_or(tv0)
         } else {
             tv0
         };
-        let (dq, a0) = l.integrate(st, self.t * tv);
-        let (dm, _) = l.integrate(sm, self.j * wv);
+        let (dq, a0) = l.integrate(wr.lag, self.t * tv);
+        let (dm, _) = l.integrate(wr.momentum, self.j * wv);
         let (d, dd_c, dd_w) = self.demand(wv, cv);
         // Torque row: T·dτ/dt + τ − demand(ω, cmd) = 0 (at the operating
         // point dτ/dt = 0: τ = demand).
         let f = dq + tv0 - d;
         let (gt, gw, gc) = (a0 * self.t + 1.0, -dd_w, -dd_c);
-        l.add_g(s[0], gt);
-        l.add_g(s[1], gw);
-        l.add_g(s[2], gc);
+        l.add_g(wr.tau_tau, gt);
+        l.add_g(wr.tau_w, gw);
+        l.add_g(wr.tau_cmd, gc);
         l.add_b(t, gt * tv0 + gw * wv + gc * cv - f);
         // Shaft row: the torque into the terminal is J·dω/dt − τ.
-        l.add_g(s[3], -1.0);
-        l.add_g(s[4], a0 * self.j);
+        l.add_g(wr.w_tau, -1.0);
+        l.add_g(wr.w_w, a0 * self.j);
         l.add_b(w, a0 * self.j * wv - dm);
         Ok(())
     }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        self.fuel_g = self.fuel_grams(a.view());
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &Q
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let (w, tau) = self.vals(v);
+    fn quantity(&self, wr: &EngineWiring, k: usize, v: &View<'_>) -> f64 {
+        let (w, tau) = Self::vals(wr, v);
         let rate = self.fuel_rate(w, tau);
         match k {
             0 => tau,
             1 => w,
             2 => tau * w,
             3 => rate,
-            4 => self.fuel_grams(v) / self.density,
+            4 => self.fuel_grams(wr, v) / self.density,
             5 => rate * self.lhv,
             6 => {
                 if rate > 0.0 {
@@ -502,27 +511,19 @@ impl Component for Engine {
                 }
             }
             7 => self.wot(w).0,
-            _ => self.demand(w, v.x(self.u[1])).0,
+            _ => self.demand(w, v.x(wr.cmd)).0,
         }
     }
-    fn stored_energy(&self, v: &View<'_>) -> f64 {
-        let w = v.x(self.u[0]);
+    fn stored_energy(&self, wr: &EngineWiring, v: &View<'_>) -> f64 {
+        let w = v.x(wr.shaft);
         0.5 * self.j * w * w
     }
-    fn supplied_power(&self, v: &View<'_>) -> f64 {
-        let (w, tau) = self.vals(v);
+    fn supplied_power(&self, wr: &EngineWiring, v: &View<'_>) -> f64 {
+        let (w, tau) = Self::vals(wr, v);
         self.fuel_rate(w, tau) * self.lhv
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        let (w, tau) = self.vals(v);
+    fn dissipated_power(&self, wr: &EngineWiring, v: &View<'_>) -> f64 {
+        let (w, tau) = Self::vals(wr, v);
         self.fuel_rate(w, tau) * self.lhv - tau * w
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("t", self.t),
-            ("j", self.j),
-            ("p_max", self.p_max),
-            ("w_max", self.w_max),
-        ]
     }
 }

@@ -1,5 +1,5 @@
 //! Elements shared by every physical domain, written once and declared per
-//! domain by [`domain_elements!`]: a conductance between two nodes (a
+//! domain by [`domain_element!`]: a conductance between two nodes (a
 //! resistor's twin: damper, thermal conductor, convection), a storage to
 //! the reference (a capacitor's twin: inertia, mass, heat capacitor), a
 //! compliance whose through variable is its state (an inductor's twin:
@@ -8,409 +8,346 @@
 //! storage and compliance are linear storage elements
 //! ([`Setup::linear_storage`](rcfsim_core::component::Setup::linear_storage)).
 
-use rcfsim_core::component::{Load, Setup, View};
-use rcfsim_core::error::{BuildError, ComponentError};
+use rcfsim_core::component::{Load, Mode, Setup, View};
 use rcfsim_core::integrate::StateId;
 use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::stamp::{through_source, AcrossConstraint, Conductance};
+use rcfsim_core::stamp::{linearized_row, through_source, AcrossConstraint, Conductance};
 
-/// `through = g·(x_a − x_b)`.
-#[derive(Debug, Clone)]
+/// `through = g·(x_a − x_b)`: resistor, damper, thermal conductor. Its
+/// wiring is the [`Conductance`] stamp.
+#[derive(Debug, Clone, Copy)]
 pub struct ConductorCore {
     /// Conductance in the domain's units.
     pub g: f64,
-    c: Option<Conductance>,
 }
 
 impl ConductorCore {
-    /// With conductance `g`.
-    pub fn new(g: f64) -> Self {
-        ConductorCore { g, c: None }
+    /// Reserve between terminals 0 and 1.
+    pub fn setup(s: &mut Setup<'_>) -> Conductance {
+        Conductance::reserve(s, s.terminal(0), s.terminal(1))
     }
-    /// Reserve.
-    pub fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
-        Ok(())
-    }
-    /// Load.
-    pub fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        if l.matrix_wanted() {
-            self.c.expect("set up").stamp(l, self.g);
-        }
-        Ok(())
-    }
-    /// Across value `x_a − x_b`.
-    pub fn across(&self, v: &View<'_>) -> f64 {
-        let c = self.c.expect("set up");
-        v.across(c.a, c.b)
+    /// Load (constant `G`, nothing in `b`).
+    #[inline]
+    pub fn load(&self, w: &Conductance, l: &mut Load<'_>) {
+        w.stamp(l, self.g);
     }
     /// Through variable into the first terminal.
-    pub fn through(&self, v: &View<'_>) -> f64 {
-        self.g * self.across(v)
+    pub fn through(&self, w: &Conductance, v: &View<'_>) -> f64 {
+        self.g * w.across_in(v)
     }
-    /// Power dissipated.
-    pub fn dissipated(&self, v: &View<'_>) -> f64 {
-        let u = self.across(v);
+    /// Power dissipated, `g·u²`.
+    pub fn dissipated(&self, w: &Conductance, v: &View<'_>) -> f64 {
+        let u = w.across_in(v);
         self.g * u * u
     }
 }
 
-/// `through = c·dx/dt` from a node to the reference: `q = c·x`.
-#[derive(Debug, Clone)]
+/// The wiring of a [`StorageCore`].
+#[derive(Debug, Clone, Copy)]
+pub struct Storage {
+    /// The companion conductance between the terminals.
+    pub g: Conductance,
+    /// The stored quantity `q = c·(x_a − x_b)`.
+    pub q: StateId,
+}
+
+/// `through = c·d(x_a − x_b)/dt`: capacitor, inertia, mass, heat capacitor
+/// (the last three against the reference, `b` = ground). A linear storage
+/// element: with the factorisation reused, the core adds its history
+/// current itself.
+#[derive(Debug, Clone, Copy)]
 pub struct StorageCore {
-    /// Capacity (inertia, mass, heat capacity).
+    /// Capacity (capacitance, inertia, mass, heat capacity).
     pub c: f64,
     /// Initial across value with UIC.
     pub ic: Option<f64>,
-    g: Option<Conductance>,
-    q: Option<StateId>,
 }
 
 impl StorageCore {
-    /// With capacity `c` and an optional initial value.
-    pub fn new(c: f64, ic: Option<f64>) -> Self {
-        StorageCore {
-            c,
-            ic,
-            g: None,
-            q: None,
-        }
+    /// Reserve between `a` and `b` (`abstol` of the state in its unit).
+    pub fn setup(&self, s: &mut Setup<'_>, a: Unknown, b: Unknown, name: &'static str, abstol: f64) -> Storage {
+        let g = Conductance::reserve(s, a, b);
+        let q = s.linear_storage(name, abstol, &[(a, self.c), (b, -self.c)], &[(a, -1.0), (b, 1.0)]);
+        Storage { g, q }
     }
-    /// Reserve (`abstol` of the state in its unit).
-    pub fn setup(&mut self, s: &mut Setup<'_>, name: &'static str, abstol: f64) -> Result<(), BuildError> {
-        let a = s.terminal(0);
-        self.g = Some(Conductance::reserve(s, a, Unknown::GROUND));
-        self.q = Some(s.linear_storage(name, abstol, &[(a, self.c)], &[(a, -1.0)]));
-        Ok(())
-    }
-    /// Load.
-    pub fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let g = self.g.expect("set up");
+    /// Load: `i = q̇(x)` linearised, `G = a₀·c`, `b = a₀·c·x − q̇`.
+    pub fn load(&self, w: &Storage, l: &mut Load<'_>) {
         let x = match (l.mode(), self.ic) {
-            (rcfsim_core::component::Mode::InitUic, Some(ic)) => ic,
-            _ => l.x(g.a),
+            (Mode::InitUic, Some(ic)) => ic,
+            _ => w.g.across(l),
         };
-        let (qdot, a0) = l.integrate(self.q.expect("set up"), self.c * x);
-        g.stamp_linearized(l, qdot, a0 * self.c, x);
-        Ok(())
+        let (qdot, a0) = l.integrate(w.q, self.c * x);
+        w.g.stamp_linearized(l, qdot, a0 * self.c, x);
     }
     /// The across value (from the state, right at `t = 0` of UIC too).
-    pub fn across(&self, v: &View<'_>) -> f64 {
-        v.q(self.q.expect("set up"), 0) / self.c
+    pub fn across(&self, w: &Storage, v: &View<'_>) -> f64 {
+        v.q(w.q, 0) / self.c
     }
-    /// Through variable into the terminal (`c·dx/dt`).
-    pub fn through(&self, v: &View<'_>) -> f64 {
-        v.qdot(self.q.expect("set up"), 0)
+    /// Through variable into the first terminal (`c·dx/dt`).
+    pub fn through(&self, w: &Storage, v: &View<'_>) -> f64 {
+        v.qdot(w.q, 0)
     }
     /// Stored energy `½·c·x²` (kinetic for inertia and mass; for a heat
     /// capacitor this is not an energy and the domain reports `c·T`).
-    pub fn energy(&self, v: &View<'_>) -> f64 {
-        let x = self.across(v);
+    pub fn energy(&self, w: &Storage, v: &View<'_>) -> f64 {
+        let x = self.across(w, v);
         0.5 * self.c * x * x
     }
     /// The stored quantity `c·x`.
-    pub fn content(&self, v: &View<'_>) -> f64 {
-        v.q(self.q.expect("set up"), 0)
+    pub fn content(&self, w: &Storage, v: &View<'_>) -> f64 {
+        v.q(w.q, 0)
     }
 }
 
-/// `d(through)/dt = k·(x_a − x_b)`, the through variable an internal
-/// unknown `y` (flux `λ = y/k`): the inductor's twin.
-#[derive(Debug, Clone)]
+/// The wiring of a [`ComplianceCore`].
+#[derive(Debug, Clone, Copy)]
+pub struct Compliance {
+    /// First terminal.
+    pub a: Unknown,
+    /// Second terminal.
+    pub b: Unknown,
+    /// The through variable, an internal unknown.
+    pub j: Unknown,
+    /// `(a, j)`, `(b, j)`, `(j, a)`, `(j, b)`, `(j, j)`.
+    slots: [Slot; 5],
+    /// `λ = l·j`.
+    pub flux: StateId,
+}
+
+/// `x_a − x_b = d(l·y)/dt` with the through variable `y` an internal
+/// unknown: an inductor (`l` = L) or a spring (`l` = 1/k, its compliance).
+#[derive(Debug, Clone, Copy)]
 pub struct ComplianceCore {
-    /// Stiffness.
-    pub k: f64,
+    /// Inductance or compliance.
+    pub l: f64,
     /// Initial through value with UIC.
     pub ic: Option<f64>,
-    slots: Option<[Slot; 5]>,
-    nodes: (Unknown, Unknown, Unknown),
-    flux: Option<StateId>,
 }
 
 impl ComplianceCore {
-    /// With stiffness `k`.
-    pub fn new(k: f64, ic: Option<f64>) -> Self {
-        ComplianceCore {
-            k,
-            ic,
-            slots: None,
-            nodes: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
-            flux: None,
-        }
-    }
-    /// Reserve.
-    pub fn setup(&mut self, s: &mut Setup<'_>, abstol: f64) -> Result<(), BuildError> {
+    /// Reserve between terminals 0 and 1, with internal 0 as the through
+    /// variable.
+    pub fn setup(&self, s: &mut Setup<'_>, name: &'static str, abstol: f64) -> Compliance {
         let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
-        self.nodes = (a, b, j);
-        self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, j)]);
-        let lk = 1.0 / self.k;
-        self.flux = Some(s.linear_storage("deflection", abstol, &[(j, lk)], &[(j, 1.0)]));
-        Ok(())
+        let slots = [s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, j)];
+        let flux = s.linear_storage(name, abstol, &[(j, self.l)], &[(j, 1.0)]);
+        Compliance { a, b, j, slots, flux }
     }
-    /// Load: `x_a − x_b − d(y/k)/dt = 0` on the internal row.
-    pub fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
-        let (_, _, j) = self.nodes;
-        let lk = 1.0 / self.k;
+    /// Load: the through variable enters a and leaves b; on its own row
+    /// `x_a − x_b − λ̇ = 0`, `λ̇ ≈ λ̇₀ + a₀·l·(y − y₀)`.
+    pub fn load(&self, w: &Compliance, l: &mut Load<'_>) {
+        let s = w.slots;
         let y = match (l.mode(), self.ic) {
-            (rcfsim_core::component::Mode::InitUic, Some(ic)) => ic,
-            _ => l.x(j),
+            (Mode::InitUic, Some(ic)) => ic,
+            _ => l.x(w.j),
         };
-        let (d, a0) = l.integrate(self.flux.expect("set up"), lk * y);
+        let (d, a0) = l.integrate(w.flux, self.l * y);
         l.add_g(s[0], 1.0);
         l.add_g(s[1], -1.0);
         l.add_g(s[2], 1.0);
         l.add_g(s[3], -1.0);
-        l.add_g(s[4], -a0 * lk);
-        l.add_b(j, d - a0 * lk * y);
-        Ok(())
+        l.add_g(s[4], -a0 * self.l);
+        l.add_b(w.j, d - a0 * self.l * y);
     }
     /// Through variable (into the first terminal).
-    pub fn through(&self, v: &View<'_>) -> f64 {
-        v.x(self.nodes.2)
+    pub fn through(w: &Compliance, v: &View<'_>) -> f64 {
+        v.x(w.j)
     }
     /// Across value.
-    pub fn across(&self, v: &View<'_>) -> f64 {
-        v.across(self.nodes.0, self.nodes.1)
+    pub fn across(w: &Compliance, v: &View<'_>) -> f64 {
+        v.across(w.a, w.b)
     }
-    /// Stored energy `½·y²/k`.
-    pub fn energy(&self, v: &View<'_>) -> f64 {
-        let y = self.through(v);
-        0.5 * y * y / self.k
+}
+
+/// The two terminals of a through source.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair {
+    /// First terminal.
+    pub a: Unknown,
+    /// Second terminal.
+    pub b: Unknown,
+}
+
+impl Pair {
+    /// Terminals 0 and 1.
+    pub fn setup(s: &Setup<'_>) -> Pair {
+        Pair {
+            a: s.terminal(0),
+            b: s.terminal(1),
+        }
     }
 }
 
 /// An ideal through source: `value` leaves the first terminal's node and
 /// enters the second's (SPICE's current-source convention).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub struct ThroughSourceCore {
     /// The value.
     pub value: f64,
-    nodes: (Unknown, Unknown),
 }
 
 impl ThroughSourceCore {
-    /// A constant source.
-    pub fn new(value: f64) -> Self {
-        ThroughSourceCore {
-            value,
-            nodes: (Unknown::GROUND, Unknown::GROUND),
-        }
-    }
-    /// Reserve.
-    pub fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.nodes = (s.terminal(0), s.terminal(1));
-        Ok(())
-    }
     /// Load.
-    pub fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        through_source(l, self.nodes.0, self.nodes.1, self.value * l.source_factor());
-        Ok(())
+    pub fn load(&self, w: &Pair, l: &mut Load<'_>) {
+        through_source(l, w.a, w.b, self.value * l.source_factor());
     }
     /// Power delivered into the system.
-    pub fn supplied(&self, v: &View<'_>) -> f64 {
-        self.value * v.across(self.nodes.1, self.nodes.0)
+    pub fn supplied(&self, w: &Pair, v: &View<'_>) -> f64 {
+        self.value * v.across(w.b, w.a)
     }
     /// Across value.
-    pub fn across(&self, v: &View<'_>) -> f64 {
-        v.across(self.nodes.0, self.nodes.1)
+    pub fn across(w: &Pair, v: &View<'_>) -> f64 {
+        v.across(w.a, w.b)
     }
 }
 
 /// An ideal across source `x_a − x_b = value` with its through variable as
-/// internal unknown.
-#[derive(Debug, Clone)]
+/// internal unknown; its wiring is the [`AcrossConstraint`] stamp.
+#[derive(Debug, Clone, Copy)]
 pub struct AcrossSourceCore {
     /// The value.
     pub value: f64,
-    c: Option<AcrossConstraint>,
 }
 
 impl AcrossSourceCore {
-    /// A constant source.
-    pub fn new(value: f64) -> Self {
-        AcrossSourceCore { value, c: None }
-    }
-    /// Reserve.
-    pub fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.c = Some(AcrossConstraint::reserve(
-            s,
-            s.terminal(0),
-            s.terminal(1),
-            s.internal(0),
-        ));
-        Ok(())
+    /// Reserve between terminals 0 and 1 with internal 0.
+    pub fn setup(s: &mut Setup<'_>) -> AcrossConstraint {
+        AcrossConstraint::reserve(s, s.terminal(0), s.terminal(1), s.internal(0))
     }
     /// Load.
-    pub fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        self.c.expect("set up").stamp(l, self.value * l.source_factor());
-        Ok(())
+    pub fn load(&self, w: &AcrossConstraint, l: &mut Load<'_>) {
+        w.stamp(l, self.value * l.source_factor());
     }
     /// Through variable into the first terminal.
-    pub fn through(&self, v: &View<'_>) -> f64 {
-        v.x(self.c.expect("set up").j)
+    pub fn through(w: &AcrossConstraint, v: &View<'_>) -> f64 {
+        v.x(w.j)
     }
     /// Power delivered into the system.
-    pub fn supplied(&self, v: &View<'_>) -> f64 {
-        let c = self.c.expect("set up");
-        -v.across(c.a, c.b) * v.x(c.j)
+    pub fn supplied(w: &AcrossConstraint, v: &View<'_>) -> f64 {
+        -v.across(w.a, w.b) * v.x(w.j)
     }
 }
 
 /// Declare a domain's element types on the shared cores. Each arm makes a
-/// struct with a `pub const INFO`, `new`, `from_params` and its
-/// `Component` implementation.
+/// struct with `new`, its [`FromParams`](rcfsim_core::component::FromParams)
+/// (the descriptor) and its `Component` implementation.
 #[macro_export]
 macro_rules! domain_element {
-    // A conductance between two nodes.
-    (conductor $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal [$aliases:expr] $unit:literal $pdoc:literal,
-     energy $energy:literal, quantities $q:expr) => {
+    // The parts every arm shares: the struct, the descriptor, from_params.
+    (@common $T:ident, $core:ty, $tname:literal, $doc:literal, $terms:expr, $internals:expr, $params:expr, $q:expr,
+     |$n:ident, $p:ident| $build:expr) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub struct $T {
             name: String,
-            core: $crate::generic::ConductorCore,
+            core: $core,
         }
-        impl $T {
-            /// Type description.
-            pub const INFO: rcfsim_core::param::ComponentInfo = rcfsim_core::param::ComponentInfo {
+        impl rcfsim_core::component::FromParams for $T {
+            const DESCRIPTOR: &'static rcfsim_core::component::Descriptor = &rcfsim_core::component::Descriptor {
                 type_name: $tname,
                 letter: None,
                 doc: $doc,
                 terminals: &$terms,
-                params: &[
-                    rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::Default::Required, $pdoc)
-                        .aliases(&[$aliases])
-                        .constraint(rcfsim_core::param::Constraint::Positive),
-                ],
+                internals: &$internals,
+                params: &$params,
                 quantities: &$q,
             };
+            fn from_params(
+                $n: &str,
+                $p: &rcfsim_core::param::ParamValues,
+            ) -> Result<Self, rcfsim_core::error::BuildError> {
+                $build
+            }
+        }
+    };
+    // A conductance between two nodes.
+    (conductor $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal [$aliases:expr] $unit:literal $pdoc:literal,
+     energy $energy:literal, quantities $q:expr) => {
+        $crate::domain_element!(@common $T, $crate::generic::ConductorCore, $tname, $doc, $terms, [], [
+            rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::ParamDefault::Required, $pdoc)
+                .aliases(&[$aliases])
+                .constraint(rcfsim_core::param::Constraint::Positive),
+        ], $q, |name, p| Self::new(name, p.get($p)));
+        impl $T {
             /// An element of the given coefficient.
             pub fn new(name: &str, value: f64) -> Result<Self, rcfsim_core::error::BuildError> {
-                if !(value > 0.0 && value.is_finite()) {
-                    return Err(rcfsim_core::error::BuildError::BadParameter {
-                        component: name.into(),
-                        param: $p.into(),
-                        value,
-                        expected: "a positive value".into(),
-                    });
-                }
+                use rcfsim_core::component::FromParams;
+                let g = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, value)?;
                 Ok($T {
                     name: name.into(),
-                    core: $crate::generic::ConductorCore::new(value),
+                    core: $crate::generic::ConductorCore { g },
                 })
-            }
-            /// From resolved parameters.
-            pub fn from_params(
-                name: &str,
-                p: &rcfsim_core::param::ParamValues,
-            ) -> Result<Self, rcfsim_core::error::BuildError> {
-                Self::new(name, p.get($p))
             }
         }
         impl rcfsim_core::Component for $T {
+            type Wiring = rcfsim_core::stamp::Conductance;
+            fn descriptor(&self) -> &'static rcfsim_core::component::Descriptor {
+                <Self as rcfsim_core::component::FromParams>::DESCRIPTOR
+            }
             fn name(&self) -> &str {
                 &self.name
             }
-            fn type_name(&self) -> &'static str {
-                $tname
-            }
-            fn terminals(&self) -> &[rcfsim_core::component::TerminalDecl] {
-                &$terms
-            }
             fn setup(
-                &mut self,
+                &self,
                 s: &mut rcfsim_core::component::Setup<'_>,
-            ) -> Result<(), rcfsim_core::error::BuildError> {
-                self.core.setup(s)
+            ) -> Result<Self::Wiring, rcfsim_core::error::BuildError> {
+                Ok($crate::generic::ConductorCore::setup(s))
             }
             fn load(
                 &mut self,
+                w: &Self::Wiring,
                 l: &mut rcfsim_core::component::Load<'_>,
             ) -> Result<(), rcfsim_core::error::ComponentError> {
-                self.core.load(l)
+                self.core.load(w, l);
+                Ok(())
             }
             fn needs_rhs_load(&self) -> bool {
                 false
             }
-            fn quantities(&self) -> &[rcfsim_core::component::QuantityDecl] {
-                &$q
-            }
-            fn quantity(&self, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn quantity(&self, w: &Self::Wiring, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
                 match k {
-                    0 => self.core.through(v),
-                    1 => self.core.across(v),
-                    _ => self.core.dissipated(v),
+                    0 => self.core.through(w, v),
+                    1 => w.across_in(v),
+                    _ => self.core.dissipated(w, v),
                 }
             }
-            fn dissipated_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn dissipated_power(&self, w: &Self::Wiring, v: &rcfsim_core::component::View<'_>) -> f64 {
                 // A thermal conductor's G·ΔT² is not a power either.
                 if $energy {
-                    self.core.dissipated(v)
+                    self.core.dissipated(w, v)
                 } else {
                     0.0
                 }
-            }
-            fn params(&self) -> Vec<(&'static str, f64)> {
-                vec![($p, self.core.g)]
             }
         }
     };
     // A storage from one node to the reference.
     (storage $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal $unit:literal $pdoc:literal,
      ic $icunit:literal $icdoc:literal, state $state:literal $abstol:expr, energy $is_energy:literal, quantities $q:expr) => {
-        #[doc = $doc]
-        #[derive(Debug, Clone)]
-        pub struct $T {
-            name: String,
-            core: $crate::generic::StorageCore,
-        }
+        $crate::domain_element!(@common $T, $crate::generic::StorageCore, $tname, $doc, $terms, [], [
+            rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::ParamDefault::Required, $pdoc)
+                .constraint(rcfsim_core::param::Constraint::Positive),
+            rcfsim_core::param::ParamSpec::new("ic", $icunit, rcfsim_core::param::ParamDefault::Unset, $icdoc),
+        ], $q, |name, p| Self::new(name, p.get($p), p.opt("ic")));
         impl $T {
-            /// Type description.
-            pub const INFO: rcfsim_core::param::ComponentInfo = rcfsim_core::param::ComponentInfo {
-                type_name: $tname,
-                letter: None,
-                doc: $doc,
-                terminals: &$terms,
-                params: &[
-                    rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::Default::Required, $pdoc)
-                        .constraint(rcfsim_core::param::Constraint::Positive),
-                    rcfsim_core::param::ParamSpec::new("ic", $icunit, rcfsim_core::param::Default::Unset, $icdoc),
-                ],
-                quantities: &$q,
-            };
             /// An element of capacity `value` and optional initial value.
             pub fn new(name: &str, value: f64, ic: Option<f64>) -> Result<Self, rcfsim_core::error::BuildError> {
-                if !(value > 0.0 && value.is_finite()) {
-                    return Err(rcfsim_core::error::BuildError::BadParameter {
-                        component: name.into(),
-                        param: $p.into(),
-                        value,
-                        expected: "a positive value".into(),
-                    });
-                }
+                use rcfsim_core::component::FromParams;
+                let c = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, value)?;
+                let ic = rcfsim_core::param::check_opt(Self::DESCRIPTOR.params, name, "ic", ic)?;
                 Ok($T {
                     name: name.into(),
-                    core: $crate::generic::StorageCore::new(value, ic),
+                    core: $crate::generic::StorageCore { c, ic },
                 })
-            }
-            /// From resolved parameters.
-            pub fn from_params(
-                name: &str,
-                p: &rcfsim_core::param::ParamValues,
-            ) -> Result<Self, rcfsim_core::error::BuildError> {
-                Self::new(name, p.get($p), p.opt("ic"))
             }
         }
         impl rcfsim_core::Component for $T {
+            type Wiring = $crate::generic::Storage;
+            fn descriptor(&self) -> &'static rcfsim_core::component::Descriptor {
+                <Self as rcfsim_core::component::FromParams>::DESCRIPTOR
+            }
             fn name(&self) -> &str {
                 &self.name
-            }
-            fn type_name(&self) -> &'static str {
-                $tname
-            }
-            fn terminals(&self) -> &[rcfsim_core::component::TerminalDecl] {
-                &$terms
             }
             fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
                 vec![rcfsim_core::component::Branch::new(
@@ -420,45 +357,42 @@ macro_rules! domain_element {
                 )]
             }
             fn setup(
-                &mut self,
+                &self,
                 s: &mut rcfsim_core::component::Setup<'_>,
-            ) -> Result<(), rcfsim_core::error::BuildError> {
-                self.core.setup(s, $state, $abstol)
+            ) -> Result<Self::Wiring, rcfsim_core::error::BuildError> {
+                let a = s.terminal(0);
+                Ok(self.core.setup(s, a, rcfsim_core::matrix::Unknown::GROUND, $state, $abstol))
             }
             fn load(
                 &mut self,
+                w: &Self::Wiring,
                 l: &mut rcfsim_core::component::Load<'_>,
             ) -> Result<(), rcfsim_core::error::ComponentError> {
-                self.core.load(l)
+                self.core.load(w, l);
+                Ok(())
             }
             fn needs_rhs_load(&self) -> bool {
                 false
             }
-            fn quantities(&self) -> &[rcfsim_core::component::QuantityDecl] {
-                &$q
-            }
-            fn quantity(&self, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn quantity(&self, w: &Self::Wiring, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
                 match k {
-                    0 => self.core.across(v),
-                    1 => self.core.through(v),
+                    0 => self.core.across(w, v),
+                    1 => self.core.through(w, v),
                     _ => {
                         if $is_energy {
-                            self.core.energy(v)
+                            self.core.energy(w, v)
                         } else {
-                            self.core.content(v)
+                            self.core.content(w, v)
                         }
                     }
                 }
             }
-            fn stored_energy(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn stored_energy(&self, w: &Self::Wiring, v: &rcfsim_core::component::View<'_>) -> f64 {
                 if $is_energy {
-                    self.core.energy(v)
+                    self.core.energy(w, v)
                 } else {
                     0.0
                 }
-            }
-            fn params(&self) -> Vec<(&'static str, f64)> {
-                vec![($p, self.core.c)]
             }
         }
     };
@@ -469,57 +403,51 @@ macro_rules! domain_element {
         #[derive(Debug, Clone)]
         pub struct $T {
             name: String,
+            /// Stiffness.
+            k: f64,
             core: $crate::generic::ComplianceCore,
         }
-        impl $T {
-            /// Type description.
-            pub const INFO: rcfsim_core::param::ComponentInfo = rcfsim_core::param::ComponentInfo {
+        impl rcfsim_core::component::FromParams for $T {
+            const DESCRIPTOR: &'static rcfsim_core::component::Descriptor = &rcfsim_core::component::Descriptor {
                 type_name: $tname,
                 letter: None,
                 doc: $doc,
                 terminals: &$terms,
+                internals: &$internal,
                 params: &[
-                    rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::Default::Required, $pdoc)
+                    rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::ParamDefault::Required, $pdoc)
                         .constraint(rcfsim_core::param::Constraint::Positive),
-                    rcfsim_core::param::ParamSpec::new("ic", $icunit, rcfsim_core::param::Default::Unset, $icdoc),
+                    rcfsim_core::param::ParamSpec::new("ic", $icunit, rcfsim_core::param::ParamDefault::Unset, $icdoc),
                 ],
                 quantities: &$q,
             };
-            /// A spring of stiffness `k` and optional initial through value.
-            pub fn new(name: &str, k: f64, ic: Option<f64>) -> Result<Self, rcfsim_core::error::BuildError> {
-                if !(k > 0.0 && k.is_finite()) {
-                    return Err(rcfsim_core::error::BuildError::BadParameter {
-                        component: name.into(),
-                        param: $p.into(),
-                        value: k,
-                        expected: "a positive stiffness".into(),
-                    });
-                }
-                Ok($T {
-                    name: name.into(),
-                    core: $crate::generic::ComplianceCore::new(k, ic),
-                })
-            }
-            /// From resolved parameters.
-            pub fn from_params(
+            fn from_params(
                 name: &str,
                 p: &rcfsim_core::param::ParamValues,
             ) -> Result<Self, rcfsim_core::error::BuildError> {
                 Self::new(name, p.get($p), p.opt("ic"))
             }
         }
+        impl $T {
+            /// A spring of stiffness `k` and optional initial through value.
+            pub fn new(name: &str, k: f64, ic: Option<f64>) -> Result<Self, rcfsim_core::error::BuildError> {
+                use rcfsim_core::component::FromParams;
+                let k = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, k)?;
+                let ic = rcfsim_core::param::check_opt(Self::DESCRIPTOR.params, name, "ic", ic)?;
+                Ok($T {
+                    name: name.into(),
+                    k,
+                    core: $crate::generic::ComplianceCore { l: 1.0 / k, ic },
+                })
+            }
+        }
         impl rcfsim_core::Component for $T {
+            type Wiring = $crate::generic::Compliance;
+            fn descriptor(&self) -> &'static rcfsim_core::component::Descriptor {
+                <Self as rcfsim_core::component::FromParams>::DESCRIPTOR
+            }
             fn name(&self) -> &str {
                 &self.name
-            }
-            fn type_name(&self) -> &'static str {
-                $tname
-            }
-            fn terminals(&self) -> &[rcfsim_core::component::TerminalDecl] {
-                &$terms
-            }
-            fn internals(&self) -> &[rcfsim_core::component::InternalDecl] {
-                &$internal
             }
             fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
                 vec![rcfsim_core::component::Branch::new(
@@ -529,85 +457,62 @@ macro_rules! domain_element {
                 )]
             }
             fn setup(
-                &mut self,
+                &self,
                 s: &mut rcfsim_core::component::Setup<'_>,
-            ) -> Result<(), rcfsim_core::error::BuildError> {
-                self.core.setup(s, $abstol)
+            ) -> Result<Self::Wiring, rcfsim_core::error::BuildError> {
+                Ok(self.core.setup(s, "deflection", $abstol))
             }
             fn load(
                 &mut self,
+                w: &Self::Wiring,
                 l: &mut rcfsim_core::component::Load<'_>,
             ) -> Result<(), rcfsim_core::error::ComponentError> {
-                self.core.load(l)
+                self.core.load(w, l);
+                Ok(())
             }
             fn needs_rhs_load(&self) -> bool {
                 false
             }
-            fn quantities(&self) -> &[rcfsim_core::component::QuantityDecl] {
-                &$q
-            }
-            fn quantity(&self, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn quantity(&self, w: &Self::Wiring, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
                 match k {
-                    0 => self.core.through(v),
-                    1 => self.core.across(v),
-                    _ => self.core.energy(v),
+                    0 => $crate::generic::ComplianceCore::through(w, v),
+                    1 => $crate::generic::ComplianceCore::across(w, v),
+                    _ => self.stored_energy(w, v),
                 }
             }
-            fn stored_energy(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
-                self.core.energy(v)
-            }
-            fn params(&self) -> Vec<(&'static str, f64)> {
-                vec![($p, self.core.k)]
+            fn stored_energy(&self, w: &Self::Wiring, v: &rcfsim_core::component::View<'_>) -> f64 {
+                // ½·y²/k.
+                let y = $crate::generic::ComplianceCore::through(w, v);
+                0.5 * y * y / self.k
             }
         }
     };
     // An ideal through source (constant).
     (through_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
-        #[doc = $doc]
-        #[derive(Debug, Clone)]
-        pub struct $T {
-            name: String,
-            core: $crate::generic::ThroughSourceCore,
-        }
+        $crate::domain_element!(@common $T, $crate::generic::ThroughSourceCore, $tname, $doc, $terms, [], [
+            rcfsim_core::param::ParamSpec::new(
+                "value",
+                $unit,
+                rcfsim_core::param::ParamDefault::Required,
+                "the through value, leaving the first node and entering the second",
+            ),
+        ], $q, |name, p| Ok(Self::new(name, p.get("value"))));
         impl $T {
-            /// Type description.
-            pub const INFO: rcfsim_core::param::ComponentInfo = rcfsim_core::param::ComponentInfo {
-                type_name: $tname,
-                letter: None,
-                doc: $doc,
-                terminals: &$terms,
-                params: &[rcfsim_core::param::ParamSpec::new(
-                    "value",
-                    $unit,
-                    rcfsim_core::param::Default::Required,
-                    "the through value, leaving the first node and entering the second",
-                )],
-                quantities: &$q,
-            };
             /// A constant source.
             pub fn new(name: &str, value: f64) -> Self {
                 $T {
                     name: name.into(),
-                    core: $crate::generic::ThroughSourceCore::new(value),
+                    core: $crate::generic::ThroughSourceCore { value },
                 }
-            }
-            /// From resolved parameters.
-            pub fn from_params(
-                name: &str,
-                p: &rcfsim_core::param::ParamValues,
-            ) -> Result<Self, rcfsim_core::error::BuildError> {
-                Ok(Self::new(name, p.get("value")))
             }
         }
         impl rcfsim_core::Component for $T {
+            type Wiring = $crate::generic::Pair;
+            fn descriptor(&self) -> &'static rcfsim_core::component::Descriptor {
+                <Self as rcfsim_core::component::FromParams>::DESCRIPTOR
+            }
             fn name(&self) -> &str {
                 &self.name
-            }
-            fn type_name(&self) -> &'static str {
-                $tname
-            }
-            fn terminals(&self) -> &[rcfsim_core::component::TerminalDecl] {
-                &$terms
             }
             fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
                 vec![rcfsim_core::component::Branch::new(
@@ -617,32 +522,31 @@ macro_rules! domain_element {
                 )]
             }
             fn setup(
-                &mut self,
+                &self,
                 s: &mut rcfsim_core::component::Setup<'_>,
-            ) -> Result<(), rcfsim_core::error::BuildError> {
-                self.core.setup(s)
+            ) -> Result<Self::Wiring, rcfsim_core::error::BuildError> {
+                Ok($crate::generic::Pair::setup(s))
             }
             fn load(
                 &mut self,
+                w: &Self::Wiring,
                 l: &mut rcfsim_core::component::Load<'_>,
             ) -> Result<(), rcfsim_core::error::ComponentError> {
-                self.core.load(l)
+                self.core.load(w, l);
+                Ok(())
             }
-            fn quantities(&self) -> &[rcfsim_core::component::QuantityDecl] {
-                &$q
-            }
-            fn quantity(&self, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn quantity(&self, w: &Self::Wiring, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
                 match k {
                     0 => self.core.value,
-                    1 => self.core.across(v),
-                    _ => self.core.supplied(v),
+                    1 => $crate::generic::ThroughSourceCore::across(w, v),
+                    _ => self.core.supplied(w, v),
                 }
             }
-            fn supplied_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn supplied_power(&self, w: &Self::Wiring, v: &rcfsim_core::component::View<'_>) -> f64 {
                 // A thermal source's across × through is K·W, not a power:
                 // such domains stay out of the energy ledger.
                 if $energy {
-                    self.core.supplied(v)
+                    self.core.supplied(w, v)
                 } else {
                     0.0
                 }
@@ -651,54 +555,30 @@ macro_rules! domain_element {
     };
     // An ideal across source (constant).
     (across_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
-        #[doc = $doc]
-        #[derive(Debug, Clone)]
-        pub struct $T {
-            name: String,
-            core: $crate::generic::AcrossSourceCore,
-        }
+        $crate::domain_element!(@common $T, $crate::generic::AcrossSourceCore, $tname, $doc, $terms, $internal, [
+            rcfsim_core::param::ParamSpec::new(
+                "value",
+                $unit,
+                rcfsim_core::param::ParamDefault::Required,
+                "the across value of the first node against the second",
+            ),
+        ], $q, |name, p| Ok(Self::new(name, p.get("value"))));
         impl $T {
-            /// Type description.
-            pub const INFO: rcfsim_core::param::ComponentInfo = rcfsim_core::param::ComponentInfo {
-                type_name: $tname,
-                letter: None,
-                doc: $doc,
-                terminals: &$terms,
-                params: &[rcfsim_core::param::ParamSpec::new(
-                    "value",
-                    $unit,
-                    rcfsim_core::param::Default::Required,
-                    "the across value of the first node against the second",
-                )],
-                quantities: &$q,
-            };
             /// A constant source.
             pub fn new(name: &str, value: f64) -> Self {
                 $T {
                     name: name.into(),
-                    core: $crate::generic::AcrossSourceCore::new(value),
+                    core: $crate::generic::AcrossSourceCore { value },
                 }
-            }
-            /// From resolved parameters.
-            pub fn from_params(
-                name: &str,
-                p: &rcfsim_core::param::ParamValues,
-            ) -> Result<Self, rcfsim_core::error::BuildError> {
-                Ok(Self::new(name, p.get("value")))
             }
         }
         impl rcfsim_core::Component for $T {
+            type Wiring = rcfsim_core::stamp::AcrossConstraint;
+            fn descriptor(&self) -> &'static rcfsim_core::component::Descriptor {
+                <Self as rcfsim_core::component::FromParams>::DESCRIPTOR
+            }
             fn name(&self) -> &str {
                 &self.name
-            }
-            fn type_name(&self) -> &'static str {
-                $tname
-            }
-            fn terminals(&self) -> &[rcfsim_core::component::TerminalDecl] {
-                &$terms
-            }
-            fn internals(&self) -> &[rcfsim_core::component::InternalDecl] {
-                &$internal
             }
             fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
                 vec![rcfsim_core::component::Branch::new(
@@ -708,32 +588,31 @@ macro_rules! domain_element {
                 )]
             }
             fn setup(
-                &mut self,
+                &self,
                 s: &mut rcfsim_core::component::Setup<'_>,
-            ) -> Result<(), rcfsim_core::error::BuildError> {
-                self.core.setup(s)
+            ) -> Result<Self::Wiring, rcfsim_core::error::BuildError> {
+                Ok($crate::generic::AcrossSourceCore::setup(s))
             }
             fn load(
                 &mut self,
+                w: &Self::Wiring,
                 l: &mut rcfsim_core::component::Load<'_>,
             ) -> Result<(), rcfsim_core::error::ComponentError> {
-                self.core.load(l)
+                self.core.load(w, l);
+                Ok(())
             }
-            fn quantities(&self) -> &[rcfsim_core::component::QuantityDecl] {
-                &$q
-            }
-            fn quantity(&self, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn quantity(&self, w: &Self::Wiring, k: usize, v: &rcfsim_core::component::View<'_>) -> f64 {
                 match k {
-                    0 => self.core.through(v),
+                    0 => $crate::generic::AcrossSourceCore::through(w, v),
                     1 => self.core.value,
-                    _ => self.core.supplied(v),
+                    _ => $crate::generic::AcrossSourceCore::supplied(w, v),
                 }
             }
-            fn supplied_power(&self, v: &rcfsim_core::component::View<'_>) -> f64 {
+            fn supplied_power(&self, w: &Self::Wiring, v: &rcfsim_core::component::View<'_>) -> f64 {
                 // A thermal source's across × through is K·W, not a power:
                 // such domains stay out of the energy ledger.
                 if $energy {
-                    self.core.supplied(v)
+                    $crate::generic::AcrossSourceCore::supplied(w, v)
                 } else {
                     0.0
                 }
@@ -793,60 +672,35 @@ impl DirectedEfficiency {
 
 /// A heat port: the component's losses flow out of its thermal terminal
 /// into the thermal node (Modelica's `HeatPort` of a conditional heat
-/// port). With `loss(x)` a function of `N` unknowns, the port's row gets
-/// the through variable `−loss` (heat leaves the component), linearised:
-/// `G[h, xₖ] = −∂loss/∂xₖ`, `b = G·x₀ + loss(x₀)`. Shared by the machines
-/// and the converters; a component without the optional terminal has no
-/// port and this does nothing.
+/// port, the terminal named `heat`, present with `heat=1`). With `loss(x)`
+/// a function of `N` unknowns, the port's row gets the through variable
+/// `−loss` (heat leaves the component), linearised
+/// ([`linearized_row`]): `G[h, xₖ] = −∂loss/∂xₖ`, `b = G·x₀ + loss(x₀)`.
+/// Shared by the machines and the converters; it is the wiring of the
+/// port, `None` when the terminal is absent.
 #[derive(Debug, Clone, Copy)]
 pub struct HeatPort<const N: usize> {
-    /// Whether the component was given its heat terminal.
-    wanted: bool,
-    node: Option<Unknown>,
-    slots: Option<[Slot; N]>,
-}
-
-impl<const N: usize> Default for HeatPort<N> {
-    fn default() -> Self {
-        HeatPort {
-            wanted: false,
-            node: None,
-            slots: None,
-        }
-    }
+    node: Unknown,
+    slots: [Slot; N],
 }
 
 impl<const N: usize> HeatPort<N> {
-    /// Connect the port or not (the optional heat terminal given or not).
-    pub fn set_wanted(&mut self, on: bool) {
-        self.wanted = on;
-    }
-    /// Whether the heat terminal is connected.
-    pub fn is_wanted(&self) -> bool {
-        self.wanted
-    }
-    /// Reserve the port's row against the unknowns the losses depend on;
-    /// `terminal` is the thermal terminal's index, used when the port is
-    /// wanted.
-    pub fn setup(&mut self, s: &mut Setup<'_>, terminal: usize, deps: [Unknown; N]) {
-        if !self.wanted {
-            return;
-        }
-        let h = s.terminal(terminal);
-        self.node = Some(h);
-        self.slots = Some(deps.map(|u| s.slot(h, u)));
+    /// The flag parameter that switches the heat terminal on.
+    pub const FLAG: &'static str = "heat";
+
+    /// Reserve the port's row against the unknowns the losses depend on,
+    /// if the component has its `heat` terminal.
+    pub fn setup(s: &mut Setup<'_>, deps: [Unknown; N]) -> Option<Self> {
+        let h = s.port("heat")?;
+        Some(HeatPort {
+            node: h,
+            slots: deps.map(|u| s.slot(h, u)),
+        })
     }
     /// Load `loss(x₀)` and its gradient at `x0` (the values of the
     /// dependencies).
     pub fn load(&self, l: &mut Load<'_>, loss: f64, grad: [f64; N], x0: [f64; N]) {
-        let (Some(h), Some(slots)) = (self.node, self.slots) else {
-            return;
-        };
-        let mut gx = 0.0;
-        for k in 0..N {
-            l.add_g(slots[k], -grad[k]);
-            gx -= grad[k] * x0[k];
-        }
-        l.add_b(h, gx + loss);
+        let terms: [(Slot, f64, f64); N] = std::array::from_fn(|k| (self.slots[k], -grad[k], x0[k]));
+        linearized_row(l, self.node, -loss, &terms);
     }
 }

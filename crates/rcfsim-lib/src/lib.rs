@@ -27,9 +27,12 @@
 //! - [`vehicle`]: the vehicle body (longitudinal dynamics, axle loads),
 //!   the wheel with tyre slip (Pacejka) and the no-slip rolling wheel.
 //!
-//! Every type has a `pub const INFO: ComponentInfo` (terminals, parameter
-//! table, quantities) and a `from_params` constructor that the netlist
-//! layer calls.
+//! Every type says what it is once, in its
+//! [`Descriptor`](rcfsim_core::component::Descriptor) (terminals, internals,
+//! parameter table, quantities), and most build from their parameter table
+//! ([`FromParams`](rcfsim_core::component::FromParams)). [`Registry::builtin`]
+//! lists them all for the netlist layer; a user's crate adds its own types
+//! to a registry the same way ([`registry`]).
 #![warn(missing_docs)]
 
 pub mod battery;
@@ -45,11 +48,7 @@ pub mod thermal;
 pub mod translational;
 pub mod vehicle;
 
+mod builtin;
 pub mod registry;
 
-use rcfsim_core::param::ComponentInfo;
-
-/// Every built-in component type.
-pub fn catalogue() -> Vec<&'static ComponentInfo> {
-    registry::entries().iter().map(|e| e.info).collect()
-}
+pub use registry::Registry;

@@ -1,11 +1,21 @@
 //! Rotational domain: angular speed ω (rad/s) across, torque τ (N·m)
 //! through, positive into the flange. An inertia stores against the
 //! reference (the ground frame, node `0`); a damper and a spring connect
-//! two flanges (either may be `0`).
+//! two flanges (either may be `0`). Beyond the shared cores: the [`Gear`]
+//! (an ideal ratio with an efficiency lost in the direction the power
+//! flows) and the signal-driven friction [`Brake`].
 
 use crate::domain_element;
-use rcfsim_core::component::{InternalDecl, QuantityDecl, TerminalDecl};
+use crate::generic::DirectedEfficiency;
+use rcfsim_core::component::{
+    Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, InternalDecl, Load, Mode, QuantityDecl, Setup,
+    TerminalDecl, View,
+};
 use rcfsim_core::domain::{Domain, Nature};
+use rcfsim_core::error::{BuildError, ComponentError};
+use rcfsim_core::matrix::{Slot, Unknown};
+use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
+use rcfsim_core::Component;
 
 /// Two flanges.
 pub const TWO: [TerminalDecl; 2] = [
@@ -66,40 +76,40 @@ domain_element!(through_source TorqueSource, "torque_source", "ideal torque sour
 domain_element!(across_source SpeedSource, "speed_source", "ideal speed source: ω_a − ω_b = value; internal unknown: its torque", TWO, TORQUE, "rad/s", energy true, quantities Q_TWO);
 
 // ---------------------------------------------------------------------------
-
-use rcfsim_core::component::{Accept, Branch, BranchKind, Load, Setup, View};
-use rcfsim_core::error::{BuildError, ComponentError};
-use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
-use rcfsim_core::Component;
+// Gear
 
 static GEAR_P: [ParamSpec; 2] = [
-    ParamSpec::new("ratio", "1", Default::Required, "speed ratio ω_a/ω_b").constraint(Constraint::Positive),
+    ParamSpec::new("ratio", "1", ParamDefault::Required, "speed ratio ω_a/ω_b").constraint(Constraint::Positive),
     ParamSpec::new(
         "eta",
         "1",
-        Default::Value(1.0),
+        ParamDefault::Value(1.0),
         "efficiency, lost in the direction the power flows",
     )
     .constraint(Constraint::Range(1e-6, 1.0)),
 ];
 const Q_GEAR: [QuantityDecl; 3] = [
-    QuantityDecl {
-        name: "tau",
-        unit: "N*m",
-        doc: "torque into flange_a",
-    },
-    QuantityDecl {
-        name: "p",
-        unit: "W",
-        doc: "power into flange_a",
-    },
-    QuantityDecl {
-        name: "loss",
-        unit: "W",
-        doc: "power lost, (1 − η)·|power in|",
-    },
+    QuantityDecl::new("tau", "N*m", "torque into flange_a"),
+    QuantityDecl::new("p", "W", "power into flange_a"),
+    QuantityDecl::new("loss", "W", "power lost, (1 − η)·|power in|"),
 ];
+
+/// The wiring of a [`Gear`].
+#[derive(Debug, Clone, Copy)]
+pub struct GearWiring {
+    a: Unknown,
+    b: Unknown,
+    /// The torque into flange_a (internal).
+    tau: Unknown,
+    /// `(a, tau)`.
+    a_tau: Slot,
+    /// `(b, tau)`.
+    b_tau: Slot,
+    /// `(tau, a)`.
+    tau_a: Slot,
+    /// `(tau, b)`.
+    tau_b: Slot,
+}
 
 /// Ideal gear `ω_a = ratio·ω_b` with an efficiency that loses power in the
 /// direction it flows: with `τ_a` the torque into flange_a,
@@ -110,127 +120,144 @@ const Q_GEAR: [QuantityDecl; 3] = [
 pub struct Gear {
     name: String,
     ratio: f64,
-    eff: crate::generic::DirectedEfficiency,
-    u: (Unknown, Unknown, Unknown),
-    slots: Option<[Slot; 4]>,
+    eff: DirectedEfficiency,
 }
 
-impl Gear {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Gear {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "gear",
         letter: None,
         doc: "ideal gear ω_a = ratio·ω_b; efficiency η lost in the direction of the power flow",
         terminals: &TWO,
+        internals: &TORQUE,
         params: &GEAR_P,
         quantities: &Q_GEAR,
     };
-    /// A gear.
-    pub fn new(name: &str, ratio: f64, eta: f64) -> Self {
-        Gear {
-            name: name.into(),
-            ratio,
-            eff: crate::generic::DirectedEfficiency::new(eta),
-            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
-            slots: None,
-        }
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("ratio"), p.get("eta"))
     }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(name, p.get("ratio"), p.get("eta")))
+}
+
+impl Gear {
+    /// A gear (values checked against the parameter table).
+    pub fn new(name: &str, ratio: f64, eta: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        Ok(Gear {
+            name: name.into(),
+            ratio: check_param(params, name, "ratio", ratio)?,
+            eff: DirectedEfficiency::new(check_param(params, name, "eta", eta)?),
+        })
     }
     fn factor(&self) -> f64 {
         self.eff.factor()
     }
-    fn power_a(&self, v: &View<'_>) -> f64 {
-        v.x(self.u.2) * v.x(self.u.0)
+    /// The power into flange_a, `τ_a·ω_a`.
+    fn power_a(&self, w: &GearWiring, v: &View<'_>) -> f64 {
+        v.x(w.tau) * v.x(w.a)
+    }
+
+    /// Event hook: the power through zero against the present direction
+    /// (a lossless gear has no events: its direction changes nothing).
+    fn direction_change(&self, w: &GearWiring, v: &View<'_>) -> Option<f64> {
+        if !self.eff.is_lossy() {
+            return None;
+        }
+        self.eff
+            .event_time(v, v.x_prev(w.tau) * v.x_prev(w.a), self.power_a(w, v))
+    }
+
+    /// Accept hook: take the direction of the accepted power (lossy only).
+    fn accept_step(&mut self, w: &GearWiring, a: &mut Accept<'_>) {
+        if self.eff.is_lossy() && self.eff.update(self.power_a(w, a.view())) {
+            a.discontinuity();
+        }
+    }
+
+    /// Settle hook: the direction of the solution's power. A lossless
+    /// gear, which has no events, takes it at the operating point (Dc
+    /// mode) only, not at the start of a step that begins on another
+    /// component's event.
+    fn settle_direction(&mut self, w: &GearWiring, v: &View<'_>) -> bool {
+        if !self.eff.is_lossy() && v.mode() != Mode::Dc {
+            return false;
+        }
+        let p = self.power_a(w, v);
+        self.eff.update(p)
     }
 }
 
 impl Component for Gear {
+    type Wiring = GearWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_direction),
+        event_time: Some(Self::direction_change),
+        ..Hooks::NONE
+    };
+
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        &TORQUE
     }
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, 1, BranchKind::AcrossSource)]
     }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
-        self.u = (a, b, j);
-        self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b)]);
-        Ok(())
+    fn setup(&self, s: &mut Setup<'_>) -> Result<GearWiring, BuildError> {
+        let (a, b, tau) = (s.terminal(0), s.terminal(1), s.internal(0));
+        Ok(GearWiring {
+            a,
+            b,
+            tau,
+            a_tau: s.slot(a, tau),
+            b_tau: s.slot(b, tau),
+            tau_a: s.slot(tau, a),
+            tau_b: s.slot(tau, b),
+        })
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
+    fn load(&mut self, w: &GearWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
         // Flange rows: τ_a into a, τ_b = −ratio·f·τ_a into b.
-        l.add_g(s[0], 1.0);
-        l.add_g(s[1], -self.ratio * self.factor());
+        l.add_g(w.a_tau, 1.0);
+        l.add_g(w.b_tau, -self.ratio * self.factor());
         // Kinematic row: ω_a − ratio·ω_b = 0.
-        l.add_g(s[2], 1.0);
-        l.add_g(s[3], -self.ratio);
+        l.add_g(w.tau_a, 1.0);
+        l.add_g(w.tau_b, -self.ratio);
         Ok(())
     }
     fn needs_rhs_load(&self) -> bool {
         false
     }
-    fn has_events(&self) -> bool {
-        self.eff.is_lossy()
-    }
-    fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        self.eff
-            .event_time(v, v.x_prev(self.u.2) * v.x_prev(self.u.0), self.power_a(v))
-    }
-    fn has_accept(&self) -> bool {
-        self.eff.is_lossy()
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        if self.eff.update(self.power_a(a.view())) {
-            a.discontinuity();
-        }
-    }
-    fn settle(&mut self, v: &View<'_>) -> bool {
-        let p = self.power_a(v);
-        self.eff.update(p)
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &Q_GEAR
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let p = self.power_a(v);
+    fn quantity(&self, w: &GearWiring, k: usize, v: &View<'_>) -> f64 {
+        let p = self.power_a(w, v);
         match k {
-            0 => v.x(self.u.2),
+            0 => v.x(w.tau),
             1 => p,
-            _ => self.dissipated_power(v),
+            _ => self.dissipated_power(w, v),
         }
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+    fn dissipated_power(&self, w: &GearWiring, v: &View<'_>) -> f64 {
         // Power in at a minus power out at b: τ_a·ω_a + τ_b·ω_b.
-        let (wa, wb, ta) = (v.x(self.u.0), v.x(self.u.1), v.x(self.u.2));
+        let (wa, wb, ta) = (v.x(w.a), v.x(w.b), v.x(w.tau));
         ta * wa - self.ratio * self.factor() * ta * wb
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("ratio", self.ratio), ("eta", self.eff.eta)]
     }
 }
 
 // ---------------------------------------------------------------------------
+// Brake
 
 static BRAKE_P: [ParamSpec; 2] = [
-    ParamSpec::new("tau_max", "N*m", Default::Required, "braking torque at full command")
-        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "tau_max",
+        "N*m",
+        ParamDefault::Required,
+        "braking torque at full command",
+    )
+    .constraint(Constraint::Positive),
     ParamSpec::new(
         "w_reg",
         "rad/s",
-        Default::Value(0.1),
+        ParamDefault::Value(0.1),
         "speed below which the friction is regularised (tanh)",
     )
     .constraint(Constraint::Positive),
@@ -240,17 +267,21 @@ const BRAKE_T: [TerminalDecl; 2] = [
     TerminalDecl::new("u", Domain::Signal),
 ];
 const Q_BRAKE: [QuantityDecl; 2] = [
-    QuantityDecl {
-        name: "tau",
-        unit: "N*m",
-        doc: "braking torque taken from the flange",
-    },
-    QuantityDecl {
-        name: "p",
-        unit: "W",
-        doc: "power dissipated",
-    },
+    QuantityDecl::new("tau", "N*m", "braking torque taken from the flange"),
+    QuantityDecl::new("p", "W", "power dissipated"),
 ];
+
+/// The wiring of a [`Brake`].
+#[derive(Debug, Clone, Copy)]
+pub struct BrakeWiring {
+    flange: Unknown,
+    /// The command.
+    u: Unknown,
+    /// `(flange, flange)`.
+    ww: Slot,
+    /// `(flange, u)`.
+    wu: Slot,
+}
 
 /// Friction brake against the ground frame driven by a signal `u` in
 /// [0, 1]: `τ = u·τmax·tanh(ω/ω_reg)` into the flange (opposing motion).
@@ -261,33 +292,32 @@ pub struct Brake {
     name: String,
     tau_max: f64,
     w_reg: f64,
-    u: (Unknown, Unknown),
-    slots: Option<[Slot; 2]>,
 }
 
-impl Brake {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Brake {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "brake",
         letter: None,
         doc: "friction brake driven by a signal u ∈ [0,1]: τ = u·tau_max·tanh(ω/w_reg)",
         terminals: &BRAKE_T,
+        internals: &[],
         params: &BRAKE_P,
         quantities: &Q_BRAKE,
     };
-    /// A brake.
-    pub fn new(name: &str, tau_max: f64, w_reg: f64) -> Self {
-        Brake {
-            name: name.into(),
-            tau_max,
-            w_reg,
-            u: (Unknown::GROUND, Unknown::GROUND),
-            slots: None,
-        }
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("tau_max"), p.get("w_reg"))
     }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(name, p.get("tau_max"), p.get("w_reg")))
+}
+
+impl Brake {
+    /// A brake (values checked against the parameter table).
+    pub fn new(name: &str, tau_max: f64, w_reg: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        Ok(Brake {
+            name: name.into(),
+            tau_max: check_param(params, name, "tau_max", tau_max)?,
+            w_reg: check_param(params, name, "w_reg", w_reg)?,
+        })
     }
     /// `(τ, ∂τ/∂ω, ∂τ/∂u)`.
     fn torque(&self, w: f64, u: f64) -> (f64, f64, f64) {
@@ -307,53 +337,48 @@ impl Brake {
 }
 
 impl Component for Brake {
+    type Wiring = BrakeWiring;
+
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &BRAKE_T
     }
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, Branch::REFERENCE, BranchKind::Conductive)]
     }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (w, u) = (s.terminal(0), s.terminal(1));
-        self.u = (w, u);
-        self.slots = Some([s.slot(w, w), s.slot(w, u)]);
-        Ok(())
+    fn setup(&self, s: &mut Setup<'_>) -> Result<BrakeWiring, BuildError> {
+        let (flange, u) = (s.terminal(0), s.terminal(1));
+        Ok(BrakeWiring {
+            flange,
+            u,
+            ww: s.slot(flange, flange),
+            wu: s.slot(flange, u),
+        })
     }
     fn is_linear(&self) -> bool {
         false
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
-        let (w, u) = self.u;
-        let (wv, uv) = (l.x(w), l.x(u));
+    fn load(&mut self, w: &BrakeWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        // τ(ω, u) linearised: G = [∂τ/∂ω, ∂τ/∂u], b = G·x₀ − τ(x₀).
+        let (wv, uv) = (l.x(w.flange), l.x(w.u));
         let (t, dw, du) = self.torque(wv, uv);
-        l.add_g(s[0], dw);
-        l.add_g(s[1], du);
-        l.add_b(w, dw * wv + du * uv - t);
+        l.add_g(w.ww, dw);
+        l.add_g(w.wu, du);
+        l.add_b(w.flange, dw * wv + du * uv - t);
         Ok(())
     }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &Q_BRAKE
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let (w, u) = (v.x(self.u.0), v.x(self.u.1));
-        let t = self.torque(w, u).0;
+    fn quantity(&self, w: &BrakeWiring, k: usize, v: &View<'_>) -> f64 {
+        let (om, u) = (v.x(w.flange), v.x(w.u));
+        let t = self.torque(om, u).0;
         if k == 0 {
             t
         } else {
-            t * w
+            t * om
         }
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        self.quantity(1, v)
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("tau_max", self.tau_max), ("w_reg", self.w_reg)]
+    fn dissipated_power(&self, w: &BrakeWiring, v: &View<'_>) -> f64 {
+        self.quantity(w, 1, v)
     }
 }

@@ -16,7 +16,7 @@ use crate::lexer::{describe, Token, TokenKind};
 use crate::number::{looks_numeric, parse_number};
 use crate::scope::Scope;
 use crate::source::Span;
-use crate::suggest::suggest;
+use rcfsim_core::suggest::suggest;
 
 /// Deepest nesting of parenthesised groups.
 const MAX_GROUP_DEPTH: usize = 16;

@@ -13,18 +13,20 @@ use crate::error::ParseError;
 use crate::scope::Scope;
 use crate::source::{SourceMap, Span};
 use rcfsim_core::check::CheckOptions;
+use rcfsim_core::component::{Descriptor, FromParams};
 use rcfsim_core::error::BuildError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::linsolve::SolverKind;
-use rcfsim_core::param::{suggest, ComponentInfo, ParamValues};
+use rcfsim_core::param::ParamValues;
 use rcfsim_core::sim::{Options, Stepping, TranSpec};
+use rcfsim_core::suggest::suggest;
 use rcfsim_core::Circuit;
 use rcfsim_lib::electrical::basic::{Capacitor, Coupling, Inductor, Resistor};
 use rcfsim_lib::electrical::controlled::{Cccs, Ccvs, Vccs, Vcvs};
 use rcfsim_lib::electrical::semiconductors::Diode;
 use rcfsim_lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim_lib::electrical::switches::Switch;
-use rcfsim_lib::registry;
+use rcfsim_lib::Registry;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -156,19 +158,20 @@ impl Elaborated {
 }
 
 /// Parse and elaborate the deck at `path`.
-pub fn load(path: &Path, map: &mut SourceMap) -> Result<Elaborated, DeckError> {
+pub fn load(path: &Path, map: &mut SourceMap, registry: &Registry) -> Result<Elaborated, DeckError> {
     let deck = crate::parse_file(path, map)?;
-    elaborate(&deck, map)
+    elaborate(&deck, map, registry)
 }
 
 /// Elaborate a parsed deck.
 ///
 /// `map` locates data files relative to the deck line that names them.
-pub fn elaborate(deck: &Deck, map: &SourceMap) -> Result<Elaborated, DeckError> {
+pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<Elaborated, DeckError> {
     let scope = deck.global_scope()?;
     let mut e = Elab {
         deck,
         map,
+        registry,
         circuit: Circuit::new(),
         comp_spans: Vec::new(),
         node_spans: HashMap::new(),
@@ -281,13 +284,8 @@ pub fn elaborate(deck: &Deck, map: &SourceMap) -> Result<Elaborated, DeckError> 
     }
     check_duplicates(&deck.statements)?;
     e.statements(&deck.statements, &scope, "", &HashMap::new())?;
-    let comp_lines = (0..e.circuit.components().len())
-        .map(|i| {
-            (
-                e.circuit.components().get(i).name().to_ascii_lowercase(),
-                e.comp_spans[i],
-            )
-        })
+    let comp_lines = (0..e.circuit.component_count())
+        .map(|i| (e.circuit.component_name(i).to_ascii_lowercase(), e.comp_spans[i]))
         .collect();
     Ok(Elaborated {
         title: deck.title.clone(),
@@ -479,6 +477,8 @@ fn apply_option(
 struct Elab<'d> {
     deck: &'d Deck,
     map: &'d SourceMap,
+    /// The component types `A` elements may name.
+    registry: &'d Registry,
     circuit: Circuit,
     comp_spans: Vec<Span>,
     node_spans: HashMap<String, Span>,
@@ -594,9 +594,9 @@ impl<'d> Elab<'d> {
                     self.node(&pos[1].text, pos[1].span, prefix, nodes),
                 ];
                 let info = match letter {
-                    'R' => &Resistor::INFO,
-                    'C' => &Capacitor::INFO,
-                    _ => &Inductor::INFO,
+                    'R' => Resistor::DESCRIPTOR,
+                    'C' => Capacitor::DESCRIPTOR,
+                    _ => Inductor::DESCRIPTOR,
                 };
                 let main = info.params[0].name;
                 let mut given: Vec<(String, f64)> = Vec::new();
@@ -671,8 +671,8 @@ impl<'d> Elab<'d> {
                     self.node(&pos[1].text, pos[1].span, prefix, nodes),
                 ];
                 let model = self.model(pos[2], "d")?;
-                let given = self.model_params(model, &Diode::INFO, scope, &["cjo", "cj0", "tt", "bv", "ibv", "vj", "m", "eg", "xti", "kf", "af", "fc", "level"])?;
-                let p = self.resolve(&Diode::INFO, &name, &given, model.span)?;
+                let given = self.model_params(model, Diode::DESCRIPTOR, scope, &["cjo", "cj0", "tt", "bv", "ibv", "vj", "m", "eg", "xti", "kf", "af", "fc", "level"])?;
+                let p = self.resolve(Diode::DESCRIPTOR, &name, &given, model.span)?;
                 let d = Diode::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
                 self.add(d, &n, el.span)
             }
@@ -680,14 +680,14 @@ impl<'d> Elab<'d> {
                 need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
                 let n: Vec<String> = (0..4).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
                 let model = self.model(pos[4], "sw")?;
-                let mut given = self.model_params(model, &Switch::INFO, scope, &[])?;
+                let mut given = self.model_params(model, Switch::DESCRIPTOR, scope, &[])?;
                 match pos.get(5).map(|v| v.lower()) {
                     Some(w) if w == "on" => given.push(("on".into(), 1.0)),
                     Some(w) if w == "off" => given.push(("on".into(), 0.0)),
                     Some(_) => return Err(at(pos[5].span, format!("unexpected '{}': expected ON or OFF", pos[5].text))),
                     None => {}
                 }
-                let p = self.resolve(&Switch::INFO, &name, &given, model.span)?;
+                let p = self.resolve(Switch::DESCRIPTOR, &name, &given, model.span)?;
                 let s = Switch::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
                 self.add(s, &n, el.span)
             }
@@ -736,7 +736,7 @@ impl<'d> Elab<'d> {
 
     fn resolve(
         &self,
-        info: &'static ComponentInfo,
+        info: &'static Descriptor,
         name: &str,
         given: &[(String, f64)],
         span: Span,
@@ -782,7 +782,7 @@ impl<'d> Elab<'d> {
     fn model_params(
         &self,
         m: &Model,
-        info: &'static ComponentInfo,
+        info: &'static Descriptor,
         scope: &Scope<'_>,
         ignored: &[&str],
     ) -> Result<Vec<(String, f64)>, DeckError> {
@@ -1142,13 +1142,13 @@ impl<'d> Elab<'d> {
         let mut model_params: Vec<(String, f64)> = Vec::new();
         let mut found = None;
         for (k, v) in pos.iter().enumerate().rev() {
-            if let Some(e) = registry::find(&v.text) {
+            if let Some(e) = self.registry.find(&v.text) {
                 found = Some((k, e));
                 break;
             }
             if let Some(m) = self.models.get(&v.lower()) {
-                if let Some(e) = registry::find(&m.model_type) {
-                    model_params = self.model_params(m, e.info, scope, &[])?;
+                if let Some(e) = self.registry.find(&m.model_type) {
+                    model_params = self.model_params(m, e.descriptor, scope, &[])?;
                     found = Some((k, e));
                     break;
                 }
@@ -1156,7 +1156,7 @@ impl<'d> Elab<'d> {
         }
         let Some((k, entry)) = found else {
             let last = pos.last().map(|v| v.text.as_str()).unwrap_or("");
-            let names = registry::entries().iter().map(|e| e.info.type_name);
+            let names = self.registry.type_names();
             return Err(at(
                 pos.last().map_or(el.span, |v| v.span),
                 format!(
@@ -1166,8 +1166,8 @@ impl<'d> Elab<'d> {
                 ),
             ));
         };
-        let info = entry.info;
-        let Some(add) = entry.add else {
+        let info = entry.descriptor;
+        let Some(add) = entry.build else {
             return Err(at(
                 pos[k].span,
                 format!(
@@ -1177,28 +1177,6 @@ impl<'d> Elab<'d> {
                 ),
             ));
         };
-        let required = rcfsim_core::component::required_terminals(info.terminals);
-        if k < required || k > info.terminals.len() {
-            let count = if required == info.terminals.len() {
-                format!("{required}")
-            } else {
-                format!("{required} to {}", info.terminals.len())
-            };
-            return Err(at(
-                el.span,
-                format!(
-                    "'{}' ({}) has {count} terminals ({}), but {} nodes were given",
-                    el.name,
-                    info.type_name,
-                    info.terminals
-                        .iter()
-                        .map(|t| t.usage_name())
-                        .collect::<Vec<_>>()
-                        .join(" "),
-                    k
-                ),
-            ));
-        }
         if let Some(extra) = pos.get(k + 1) {
             return Err(at(
                 extra.span,
@@ -1235,9 +1213,40 @@ impl<'d> Elab<'d> {
         let g: Vec<(&str, f64)> = given.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let t: Vec<(&str, String)> = texts.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
         let p = ParamValues::resolve_with_text(info.params, name, &g, &t).map_err(|e| at(el.span, e.to_string()))?;
+        let present = info.present_terminals(|flag| p.flag(flag));
+        if present.len() != k {
+            return Err(at(el.span, terminal_count_message(&el.name, info, &present, k)));
+        }
         let refs: Vec<&str> = n.iter().map(String::as_str).collect();
-        add(&mut self.circuit, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
+        add(&mut self.circuit, info, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
         self.comp_spans.push(el.span);
         Ok(())
     }
+}
+
+/// The node-count error of an `A` element: the terminals present with the
+/// flags as given, and how the conditional ones are switched on.
+fn terminal_count_message(
+    element: &str,
+    info: &Descriptor,
+    present: &[rcfsim_core::component::TerminalDecl],
+    given: usize,
+) -> String {
+    let names: Vec<&str> = present.iter().map(|t| t.name).collect();
+    let conditional: Vec<String> = info
+        .terminals
+        .iter()
+        .filter_map(|t| t.condition.map(|f| format!("{} with {f}=1", t.name)))
+        .collect();
+    let hint = if conditional.is_empty() {
+        String::new()
+    } else {
+        format!("; conditional terminals: {}", conditional.join(", "))
+    };
+    format!(
+        "'{element}' ({}) has {} terminals ({}), but {given} nodes were given{hint}",
+        info.type_name,
+        present.len(),
+        names.join(" "),
+    )
 }

@@ -4,7 +4,7 @@
 
 use crate::expr::EvalError;
 use crate::source::{SourceMap, Span};
-use crate::suggest::did_you_mean;
+use rcfsim_core::suggest::did_you_mean;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use thiserror::Error;

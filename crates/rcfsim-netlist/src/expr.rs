@@ -22,7 +22,7 @@
 
 use crate::number::parse_number;
 use crate::scope::Scope;
-use crate::suggest::{did_you_mean, suggest};
+use rcfsim_core::suggest::{did_you_mean, suggest};
 use std::fmt;
 use thiserror::Error;
 

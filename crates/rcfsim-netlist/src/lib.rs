@@ -143,7 +143,6 @@ pub mod number;
 pub mod parser;
 pub mod scope;
 pub mod source;
-mod suggest;
 
 pub use args::{Arg, ArgList, Group, Pair, Value, ValueKind};
 pub use deck::{

@@ -8,7 +8,7 @@ use crate::expr::Expr;
 use crate::lexer::{describe, LineReader, Token, TokenKind};
 use crate::number::looks_numeric;
 use crate::source::{FileId, SourceFile, SourceMap, Span};
-use crate::suggest::suggest;
+use rcfsim_core::suggest::suggest;
 use std::path::{Path, PathBuf};
 
 /// The directives rcfsim reads, without the dot (`.inc`, `.option` and

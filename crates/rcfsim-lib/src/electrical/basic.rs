@@ -8,171 +8,153 @@
 //!   `v − a₀L·i = hist` on its own row.
 
 use super::{IV, TWO_PIN};
-use rcfsim_core::component::{Branch, BranchKind, InternalDecl, Load, Mode, QuantityDecl, Setup, TerminalDecl, View};
+use crate::generic::{Compliance, ComplianceCore, ConductorCore, Storage, StorageCore};
+use rcfsim_core::component::{
+    Branch, BranchKind, Descriptor, FromParams, InternalDecl, Load, Setup, TerminalDecl, View,
+};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::integrate::StateId;
 use rcfsim_core::matrix::{Slot, Unknown};
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::param::{check_opt, check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
 use rcfsim_core::stamp::Conductance;
 use rcfsim_core::Component;
 
-fn bad(component: &str, param: &str, value: f64, expected: &str) -> BuildError {
-    BuildError::BadParameter {
-        component: component.into(),
-        param: param.into(),
-        value,
-        expected: expected.into(),
-    }
-}
-
 // ---------------------------------------------------------------------------
 
-/// Linear resistor.
+/// Linear resistor on the shared conductor core, `g = 1/r`.
 #[derive(Debug, Clone)]
 pub struct Resistor {
     name: String,
     r: f64,
-    c: Option<Conductance>,
+    core: ConductorCore,
 }
 
-static R_PARAMS: [ParamSpec; 1] =
-    [
-        ParamSpec::new("r", "Ohm", Default::Required, "resistance (non-zero; negative allowed)")
-            .aliases(&["resistance", "value"]),
-    ];
-
-impl Resistor {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Resistor {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "resistor",
         letter: Some('R'),
         doc: "linear resistor: i = (v(p) − v(n)) / r",
         terminals: &TWO_PIN,
-        params: &R_PARAMS,
+        internals: &[],
+        params: &[ParamSpec::new(
+            "r",
+            "Ohm",
+            ParamDefault::Required,
+            "resistance (non-zero; negative allowed)",
+        )
+        .aliases(&["resistance", "value"])
+        .constraint(Constraint::NonZero)],
         quantities: &IV,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("r"))
+    }
+}
+
+impl Resistor {
     /// A resistor of `r` ohms.
     pub fn new(name: &str, r: f64) -> Result<Self, BuildError> {
-        if r == 0.0 || !r.is_finite() {
-            return Err(bad(name, "r", r, "a finite, non-zero resistance"));
-        }
+        let r = check_param(Self::DESCRIPTOR.params, name, "r", r)?;
         Ok(Resistor {
             name: name.into(),
             r,
-            c: None,
+            core: ConductorCore { g: 1.0 / r },
         })
-    }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Self::new(name, p.get("r"))
     }
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
-        Self::from_params(name, &ParamValues::resolve(&R_PARAMS, name, given)?)
-    }
-    fn v(&self, v: &View<'_>) -> f64 {
-        let c = self.c.expect("set up");
-        v.across(c.a, c.b)
+        Self::from_params(name, &ParamValues::resolve(Self::DESCRIPTOR.params, name, given)?)
     }
 }
 
 impl Component for Resistor {
+    type Wiring = Conductance;
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Conductance, BuildError> {
+        Ok(ConductorCore::setup(s))
     }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO_PIN
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
-        Ok(())
-    }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        if l.matrix_wanted() {
-            self.c.expect("set up").stamp(l, 1.0 / self.r);
-        }
+    fn load(&mut self, w: &Conductance, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        self.core.load(w, l);
         Ok(())
     }
     fn needs_rhs_load(&self) -> bool {
         false
     }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let u = self.v(v);
+    fn quantity(&self, w: &Conductance, k: usize, v: &View<'_>) -> f64 {
+        let u = w.across_in(v);
         match k {
             0 => u / self.r,
             1 => u,
             _ => u * u / self.r,
         }
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        let u = self.v(v);
+    fn dissipated_power(&self, w: &Conductance, v: &View<'_>) -> f64 {
+        let u = w.across_in(v);
         u * u / self.r
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("r", self.r)]
     }
 }
 
 // ---------------------------------------------------------------------------
 
-/// Linear capacitor, `q = C·v`.
+/// Linear capacitor, `q = C·v`, on the shared storage core.
 #[derive(Debug, Clone)]
 pub struct Capacitor {
     name: String,
-    c: f64,
-    ic: Option<f64>,
-    g: Option<Conductance>,
-    q: Option<StateId>,
+    core: StorageCore,
 }
 
-static C_PARAMS: [ParamSpec; 2] = [
-    ParamSpec::new("c", "F", Default::Required, "capacitance")
-        .aliases(&["capacitance", "value"])
-        .constraint(Constraint::Positive),
-    ParamSpec::new("ic", "V", Default::Unset, "initial voltage (used with UIC)"),
-];
-
-impl Capacitor {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Capacitor {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "capacitor",
         letter: Some('C'),
         doc: "linear capacitor: i = C·dv/dt; state: its charge",
         terminals: &TWO_PIN,
-        params: &C_PARAMS,
+        internals: &[],
+        params: &[
+            ParamSpec::new("c", "F", ParamDefault::Required, "capacitance")
+                .aliases(&["capacitance", "value"])
+                .constraint(Constraint::Positive),
+            ParamSpec::new("ic", "V", ParamDefault::Unset, "initial voltage (used with UIC)"),
+        ],
         quantities: &IV,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("c"), p.opt("ic"))
+    }
+}
+
+impl Capacitor {
     /// A capacitor of `c` farads with an optional initial voltage.
     pub fn new(name: &str, c: f64, ic: Option<f64>) -> Result<Self, BuildError> {
-        if !(c > 0.0 && c.is_finite()) {
-            return Err(bad(name, "c", c, "a positive capacitance"));
-        }
+        let params = Self::DESCRIPTOR.params;
         Ok(Capacitor {
             name: name.into(),
-            c,
-            ic,
-            g: None,
-            q: None,
+            core: StorageCore {
+                c: check_param(params, name, "c", c)?,
+                ic: check_opt(params, name, "ic", ic)?,
+            },
         })
-    }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Self::new(name, p.get("c"), p.opt("ic"))
     }
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
-        Self::from_params(name, &ParamValues::resolve(&C_PARAMS, name, given)?)
+        Self::from_params(name, &ParamValues::resolve(Self::DESCRIPTOR.params, name, given)?)
     }
 }
 
 impl Component for Capacitor {
+    type Wiring = Storage;
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
     fn needs_rhs_load(&self) -> bool {
         // Its history currents are storage terms the core adds itself.
         false
@@ -180,118 +162,93 @@ impl Component for Capacitor {
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, 1, BranchKind::Capacitive)]
     }
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO_PIN
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (a, b) = (s.terminal(0), s.terminal(1));
-        self.g = Some(Conductance::reserve(s, a, b));
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Storage, BuildError> {
         // Charge tolerance: SPICE's chgtol.
-        self.q = Some(s.linear_storage("charge", 1e-14, &[(a, self.c), (b, -self.c)], &[(a, -1.0), (b, 1.0)]));
+        let (a, b) = (s.terminal(0), s.terminal(1));
+        Ok(self.core.setup(s, a, b, "charge", 1e-14))
+    }
+    fn load(&mut self, w: &Storage, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        self.core.load(w, l);
         Ok(())
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let g = self.g.expect("set up");
-        let st = self.q.expect("set up");
-
-        let v = match (l.mode(), self.ic) {
-            (Mode::InitUic, Some(ic)) => ic,
-            _ => g.across(l),
-        };
-        let q = self.c * v;
-        let (qdot, a0) = l.integrate(st, q);
-        // i = qdot(v) linearised: G = a0·C, b = a0·C·v − qdot.
-        g.stamp_linearized(l, qdot, a0 * self.c, v);
-        Ok(())
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let st = self.q.expect("set up");
-        let i = v.qdot(st, 0);
-        let u = v.q(st, 0) / self.c;
+    fn quantity(&self, w: &Storage, k: usize, v: &View<'_>) -> f64 {
+        let i = self.core.through(w, v);
+        let u = self.core.across(w, v);
         match k {
             0 => i,
             1 => u,
             _ => u * i,
         }
     }
-    fn stored_energy(&self, v: &View<'_>) -> f64 {
-        let q = v.q(self.q.expect("set up"), 0);
-        0.5 * q * q / self.c
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("c", self.c)]
+    fn stored_energy(&self, w: &Storage, v: &View<'_>) -> f64 {
+        // ½·q²/C.
+        let q = self.core.content(w, v);
+        0.5 * q * q / self.core.c
     }
 }
 
 // ---------------------------------------------------------------------------
 
-/// Linear inductor, `λ = L·i`; its current is an internal unknown.
+/// Linear inductor, `λ = L·i`, its current an internal unknown: the shared
+/// compliance core with `l` = L.
 #[derive(Debug, Clone)]
 pub struct Inductor {
     name: String,
-    l: f64,
-    ic: Option<f64>,
-    slots: Option<[Slot; 5]>,
-    nodes: (Unknown, Unknown, Unknown),
-    flux: Option<StateId>,
+    core: ComplianceCore,
 }
 
-static L_PARAMS: [ParamSpec; 2] = [
-    ParamSpec::new("l", "H", Default::Required, "inductance")
-        .aliases(&["inductance", "value"])
-        .constraint(Constraint::Positive),
-    ParamSpec::new("ic", "A", Default::Unset, "initial current (used with UIC)"),
-];
+static BRANCH: [InternalDecl; 1] = [InternalDecl::new("i", Nature::through(Domain::Electrical))];
 
-static BRANCH: [InternalDecl; 1] = [InternalDecl {
-    name: "i",
-    nature: Nature::through(Domain::Electrical),
-}];
-
-impl Inductor {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Inductor {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "inductor",
         letter: Some('L'),
         doc: "linear inductor: v = L·di/dt; internal unknown: its current; state: its flux",
         terminals: &TWO_PIN,
-        params: &L_PARAMS,
+        internals: &BRANCH,
+        params: &[
+            ParamSpec::new("l", "H", ParamDefault::Required, "inductance")
+                .aliases(&["inductance", "value"])
+                .constraint(Constraint::Positive),
+            ParamSpec::new("ic", "A", ParamDefault::Unset, "initial current (used with UIC)"),
+        ],
         quantities: &IV,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("l"), p.opt("ic"))
+    }
+}
+
+impl Inductor {
     /// An inductor of `l` henries with an optional initial current.
     pub fn new(name: &str, l: f64, ic: Option<f64>) -> Result<Self, BuildError> {
-        if !(l > 0.0 && l.is_finite()) {
-            return Err(bad(name, "l", l, "a positive inductance"));
-        }
+        let params = Self::DESCRIPTOR.params;
         Ok(Inductor {
             name: name.into(),
-            l,
-            ic,
-            slots: None,
-            nodes: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
-            flux: None,
+            core: ComplianceCore {
+                l: check_param(params, name, "l", l)?,
+                ic: check_opt(params, name, "ic", ic)?,
+            },
         })
-    }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Self::new(name, p.get("l"), p.opt("ic"))
     }
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
-        Self::from_params(name, &ParamValues::resolve(&L_PARAMS, name, given)?)
+        Self::from_params(name, &ParamValues::resolve(Self::DESCRIPTOR.params, name, given)?)
+    }
+    /// The inductance (H), for a coupling.
+    pub fn inductance(&self) -> f64 {
+        self.core.l
     }
 }
 
 impl Component for Inductor {
+    type Wiring = Compliance;
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
     fn needs_rhs_load(&self) -> bool {
         // Its history currents are storage terms the core adds itself.
         false
@@ -299,62 +256,24 @@ impl Component for Inductor {
     fn topology(&self) -> Vec<Branch> {
         vec![Branch::new(0, 1, BranchKind::Inductive)]
     }
-    fn name(&self) -> &str {
-        &self.name
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Compliance, BuildError> {
+        Ok(self.core.setup(s, "flux", 1e-14))
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO_PIN
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        &BRANCH
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        let (a, b, j) = (s.terminal(0), s.terminal(1), s.internal(0));
-        self.nodes = (a, b, j);
-        self.slots = Some([s.slot(a, j), s.slot(b, j), s.slot(j, a), s.slot(j, b), s.slot(j, j)]);
-        self.flux = Some(s.linear_storage("flux", 1e-14, &[(j, self.l)], &[(j, 1.0)]));
+    fn load(&mut self, w: &Compliance, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        self.core.load(w, l);
         Ok(())
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
-        let (_, _, j) = self.nodes;
-
-        let i = match (l.mode(), self.ic) {
-            (Mode::InitUic, Some(ic)) => ic,
-            _ => l.x(j),
-        };
-        let (lambda_dot, a0) = l.integrate(self.flux.expect("set up"), self.l * i);
-        // Terminal rows: the branch current enters p, leaves n.
-        l.add_g(s[0], 1.0);
-        l.add_g(s[1], -1.0);
-        // Branch row: v(p) − v(n) − λ̇ = 0, λ̇ ≈ λ̇₀ + a0·L·(i − i₀).
-        l.add_g(s[2], 1.0);
-        l.add_g(s[3], -1.0);
-        l.add_g(s[4], -a0 * self.l);
-        l.add_b(j, lambda_dot - a0 * self.l * i);
-        Ok(())
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let (a, b, j) = self.nodes;
-        let (u, i) = (v.across(a, b), v.x(j));
+    fn quantity(&self, w: &Compliance, k: usize, v: &View<'_>) -> f64 {
+        let (u, i) = (ComplianceCore::across(w, v), ComplianceCore::through(w, v));
         match k {
             0 => i,
             1 => u,
             _ => u * i,
         }
     }
-    fn stored_energy(&self, v: &View<'_>) -> f64 {
-        let i = v.x(self.nodes.2);
-        0.5 * self.l * i * i
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("l", self.l)]
+    fn stored_energy(&self, w: &Compliance, v: &View<'_>) -> f64 {
+        let i = ComplianceCore::through(w, v);
+        0.5 * self.core.l * i * i
     }
 }
 
@@ -369,102 +288,95 @@ pub struct Coupling {
     l1: String,
     l2: String,
     k: f64,
-    m: f64,
-    j: (Unknown, Unknown),
-    slots: Option<[Slot; 2]>,
-    states: Option<[StateId; 2]>,
 }
 
-static K_PARAMS: [ParamSpec; 1] = [ParamSpec::new("k", "1", Default::Required, "coupling coefficient")
-    .aliases(&["value"])
-    .constraint(Constraint::Range(-1.0, 1.0))];
+/// The wiring of a [`Coupling`]: the inductors' currents, the
+/// mutual inductance found at setup, the off-diagonal slots and the mutual
+/// fluxes.
+#[derive(Debug, Clone, Copy)]
+pub struct CouplingWiring {
+    j1: Unknown,
+    j2: Unknown,
+    m: f64,
+    /// `(j1, j2)`, `(j2, j1)`.
+    slots: [Slot; 2],
+    flux1: StateId,
+    flux2: StateId,
+}
 
 impl Coupling {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+    /// The descriptor (`K L1 L2 k` has SPICE's own syntax, not `key=value`s).
+    pub const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "coupling",
         letter: Some('K'),
         doc: "mutual coupling of two inductors (K L1 L2 k): M = k·sqrt(L1·L2)",
         terminals: &[],
-        params: &K_PARAMS,
+        internals: &[],
+        params: &[ParamSpec::new("k", "1", ParamDefault::Required, "coupling coefficient")
+            .aliases(&["value"])
+            .constraint(Constraint::Range(-1.0, 1.0))],
         quantities: &[],
     };
     /// Couple inductors `l1` and `l2` (by name) with coefficient `k`.
     pub fn new(name: &str, l1: &str, l2: &str, k: f64) -> Result<Self, BuildError> {
-        if !(-1.0..=1.0).contains(&k) {
-            return Err(bad(name, "k", k, "a coupling coefficient in [-1, 1]"));
-        }
         Ok(Coupling {
             name: name.into(),
             l1: l1.into(),
             l2: l2.into(),
-            k,
-            m: 0.0,
-            j: (Unknown::GROUND, Unknown::GROUND),
-            slots: None,
-            states: None,
+            k: check_param(Self::DESCRIPTOR.params, name, "k", k)?,
         })
     }
 }
 
 impl Component for Coupling {
-    fn needs_rhs_load(&self) -> bool {
-        // Its history currents are storage terms the core adds itself.
-        false
+    type Wiring = CouplingWiring;
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
     }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
+    fn needs_rhs_load(&self) -> bool {
+        // Its history currents are storage terms the core adds itself.
+        false
     }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &[]
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+    fn setup(&self, s: &mut Setup<'_>) -> Result<CouplingWiring, BuildError> {
         let get = |n: &str| -> Result<(Unknown, f64), BuildError> {
             let o = s.component(n).ok_or_else(|| BuildError::Reference {
                 component: self.name.clone(),
                 message: format!("no inductor named '{n}'"),
             })?;
-            match (o.type_name, o.param("l")) {
-                ("inductor", Some(l)) => Ok((o.internals[0], l)),
-                _ => Err(BuildError::Reference {
-                    component: self.name.clone(),
-                    message: format!("'{n}' is not an inductor"),
-                }),
-            }
+            let ind = o.get::<Inductor>().ok_or_else(|| BuildError::Reference {
+                component: self.name.clone(),
+                message: format!("'{n}' is not an inductor"),
+            })?;
+            Ok((o.internals[0], ind.inductance()))
         };
-        let (j1, l1) = get(&self.l1.clone())?;
-        let (j2, l2) = get(&self.l2.clone())?;
-        self.m = self.k * (l1 * l2).sqrt();
-        self.j = (j1, j2);
-        self.slots = Some([s.slot(j1, j2), s.slot(j2, j1)]);
-        self.states = Some([
-            s.linear_storage("mutual flux 1", 1e-14, &[(j2, self.m)], &[(j1, 1.0)]),
-            s.linear_storage("mutual flux 2", 1e-14, &[(j1, self.m)], &[(j2, 1.0)]),
-        ]);
-        Ok(())
+        let (j1, l1) = get(&self.l1)?;
+        let (j2, l2) = get(&self.l2)?;
+        let m = self.k * (l1 * l2).sqrt();
+        Ok(CouplingWiring {
+            j1,
+            j2,
+            m,
+            slots: [s.slot(j1, j2), s.slot(j2, j1)],
+            flux1: s.linear_storage("mutual flux 1", 1e-14, &[(j2, m)], &[(j1, 1.0)]),
+            flux2: s.linear_storage("mutual flux 2", 1e-14, &[(j1, m)], &[(j2, 1.0)]),
+        })
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let (j1, j2) = self.j;
-        let s = self.slots.expect("set up");
-        let st = self.states.expect("set up");
-        let (i1, i2) = (l.x(j1), l.x(j2));
+    fn load(&mut self, w: &CouplingWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (i1, i2) = (l.x(w.j1), l.x(w.j2));
         // Row of L1: … − d(M·i2)/dt; row of L2: … − d(M·i1)/dt.
-        let (d1, a0) = l.integrate(st[0], self.m * i2);
-        let (d2, _) = l.integrate(st[1], self.m * i1);
-        l.add_g(s[0], -a0 * self.m);
-        l.add_g(s[1], -a0 * self.m);
-        l.add_b(j1, d1 - a0 * self.m * i2);
-        l.add_b(j2, d2 - a0 * self.m * i1);
+        let (d1, a0) = l.integrate(w.flux1, w.m * i2);
+        let (d2, _) = l.integrate(w.flux2, w.m * i1);
+        l.add_g(w.slots[0], -a0 * w.m);
+        l.add_g(w.slots[1], -a0 * w.m);
+        l.add_b(w.j1, d1 - a0 * w.m * i2);
+        l.add_b(w.j2, d2 - a0 * w.m * i1);
         Ok(())
     }
-    fn stored_energy(&self, v: &View<'_>) -> f64 {
-        self.m * v.x(self.j.0) * v.x(self.j.1)
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("k", self.k), ("m", self.m)]
+    fn stored_energy(&self, w: &CouplingWiring, v: &View<'_>) -> f64 {
+        w.m * v.x(w.j1) * v.x(w.j2)
     }
 }
 
@@ -476,32 +388,32 @@ const HR_TERMS: [TerminalDecl; 3] = [
     TerminalDecl::new("heat", Domain::Thermal),
 ];
 static HR_PARAMS: [ParamSpec; 3] = [
-    ParamSpec::new("r", "Ohm", Default::Required, "resistance at T0").constraint(Constraint::Positive),
+    ParamSpec::new("r", "Ohm", ParamDefault::Required, "resistance at T0").constraint(Constraint::Positive),
     ParamSpec::new(
         "alpha",
         "1/K",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "temperature coefficient: R = r·(1 + alpha·(T − t0))",
     ),
-    ParamSpec::new("t0", "K", Default::Value(293.15), "reference temperature"),
+    ParamSpec::new("t0", "K", ParamDefault::Value(293.15), "reference temperature"),
 ];
-const HR_Q: [QuantityDecl; 4] = [
-    QuantityDecl {
+const HR_Q: [rcfsim_core::component::QuantityDecl; 4] = [
+    rcfsim_core::component::QuantityDecl {
         name: "i",
         unit: "A",
         doc: "current from p through it to n",
     },
-    QuantityDecl {
+    rcfsim_core::component::QuantityDecl {
         name: "v",
         unit: "V",
         doc: "voltage p against n",
     },
-    QuantityDecl {
+    rcfsim_core::component::QuantityDecl {
         name: "p",
         unit: "W",
         doc: "power dissipated, delivered as heat into the heat port",
     },
-    QuantityDecl {
+    rcfsim_core::component::QuantityDecl {
         name: "r",
         unit: "Ohm",
         doc: "resistance at the heat port's temperature",
@@ -518,34 +430,43 @@ pub struct HeatingResistor {
     r: f64,
     alpha: f64,
     t0: f64,
-    u: (Unknown, Unknown, Unknown),
-    slots: Option<[Slot; 9]>,
 }
 
-impl HeatingResistor {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+/// The wiring of a [`HeatingResistor`].
+#[derive(Debug, Clone, Copy)]
+pub struct HeatingResistorWiring {
+    p: Unknown,
+    n: Unknown,
+    heat: Unknown,
+    /// Rows p, n, heat against columns p, n, heat.
+    slots: [Slot; 9],
+}
+
+impl FromParams for HeatingResistor {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "heating_resistor",
         letter: None,
         doc: "resistor with a heat port: its losses heat the thermal node, R = r·(1 + alpha·(T − t0))",
         terminals: &HR_TERMS,
+        internals: &[],
         params: &HR_PARAMS,
         quantities: &HR_Q,
     };
-    /// A heating resistor.
-    pub fn new(name: &str, r: f64, alpha: f64, t0: f64) -> Self {
-        HeatingResistor {
-            name: name.into(),
-            r,
-            alpha,
-            t0,
-            u: (Unknown::GROUND, Unknown::GROUND, Unknown::GROUND),
-            slots: None,
-        }
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("r"), p.get("alpha"), p.get("t0"))
     }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(name, p.get("r"), p.get("alpha"), p.get("t0")))
+}
+
+impl HeatingResistor {
+    /// A heating resistor.
+    pub fn new(name: &str, r: f64, alpha: f64, t0: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        Ok(HeatingResistor {
+            name: name.into(),
+            r: check_param(params, name, "r", r)?,
+            alpha: check_param(params, name, "alpha", alpha)?,
+            t0: check_param(params, name, "t0", t0)?,
+        })
     }
     fn resistance(&self, t: f64) -> f64 {
         self.r * (1.0 + self.alpha * (t - self.t0))
@@ -553,27 +474,20 @@ impl HeatingResistor {
 }
 
 impl Component for HeatingResistor {
+    type Wiring = HeatingResistorWiring;
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
+    }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &HR_TERMS
-    }
-    fn topology(&self) -> Vec<rcfsim_core::component::Branch> {
+    fn topology(&self) -> Vec<Branch> {
         // Electrically a resistor; the heat port only receives heat.
-        vec![rcfsim_core::component::Branch::new(
-            0,
-            1,
-            rcfsim_core::component::BranchKind::Conductive,
-        )]
+        vec![Branch::new(0, 1, BranchKind::Conductive)]
     }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+    fn setup(&self, s: &mut Setup<'_>) -> Result<HeatingResistorWiring, BuildError> {
         let (p, n, h) = (s.terminal(0), s.terminal(1), s.terminal(2));
-        self.u = (p, n, h);
-        self.slots = Some([
+        let slots = [
             s.slot(p, p),
             s.slot(p, n),
             s.slot(p, h),
@@ -583,15 +497,14 @@ impl Component for HeatingResistor {
             s.slot(h, p),
             s.slot(h, n),
             s.slot(h, h),
-        ]);
-        Ok(())
+        ];
+        Ok(HeatingResistorWiring { p, n, heat: h, slots })
     }
     fn is_linear(&self) -> bool {
         false
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        let s = self.slots.expect("set up");
-        let (p, n, h) = self.u;
+    fn load(&mut self, w: &HeatingResistorWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let (s, p, n, h) = (w.slots, w.p, w.n, w.heat);
         let (v, t) = (l.x(p) - l.x(n), l.x(h));
         // An iterate far from the solution may put R(T) at or below zero:
         // evaluate at a floor of r/1000 (no temperature slope) and keep
@@ -620,12 +533,8 @@ impl Component for HeatingResistor {
         l.add_b(h, dq_dv * v + dq_dt * t - q);
         Ok(())
     }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &HR_Q
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let (p, n, h) = self.u;
-        let (u, rr) = (v.across(p, n), self.resistance(v.x(h)));
+    fn quantity(&self, w: &HeatingResistorWiring, k: usize, v: &View<'_>) -> f64 {
+        let (u, rr) = (v.across(w.p, w.n), self.resistance(v.x(w.heat)));
         match k {
             0 => u / rr,
             1 => u,
@@ -633,10 +542,7 @@ impl Component for HeatingResistor {
             _ => rr,
         }
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        self.quantity(2, v)
-    }
-    fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("r", self.r), ("alpha", self.alpha), ("t0", self.t0)]
+    fn dissipated_power(&self, w: &HeatingResistorWiring, v: &View<'_>) -> f64 {
+        self.quantity(w, 2, v)
     }
 }

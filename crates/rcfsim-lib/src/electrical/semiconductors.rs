@@ -3,11 +3,11 @@
 //! switched at a located event) as used in the thesis battery model.
 
 use super::{IV, TWO_PIN};
-use rcfsim_core::component::{switch_state, Accept, InternalDecl, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{switch_state, Accept, Descriptor, FromParams, Hooks, InternalDecl, Load, Setup, View};
 use rcfsim_core::domain::{Domain, Nature};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
 use rcfsim_core::stamp::Conductance;
 use rcfsim_core::Component;
 
@@ -17,20 +17,32 @@ pub const VT_27C: f64 = 1.380649e-23 * 300.15 / 1.602176634e-19;
 const GMIN: f64 = 1e-12;
 
 static D_PARAMS: [ParamSpec; 7] = [
-    ParamSpec::new("is", "A", Default::Value(1e-14), "saturation current").constraint(Constraint::Positive),
-    ParamSpec::new("n", "1", Default::Value(1.0), "emission coefficient").constraint(Constraint::Positive),
-    ParamSpec::new("rs", "Ohm", Default::Value(0.0), "series resistance").constraint(Constraint::NonNegative),
+    ParamSpec::new("is", "A", ParamDefault::Value(1e-14), "saturation current").constraint(Constraint::Positive),
+    ParamSpec::new("n", "1", ParamDefault::Value(1.0), "emission coefficient").constraint(Constraint::Positive),
+    ParamSpec::new("rs", "Ohm", ParamDefault::Value(0.0), "series resistance").constraint(Constraint::NonNegative),
     ParamSpec::new(
         "ideal",
         "0|1",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "1: ideal piecewise-linear diode (RON, ROFF, VF)",
     )
     .constraint(Constraint::Range(0.0, 1.0)),
-    ParamSpec::new("ron", "Ohm", Default::Value(1e-3), "ideal diode: on resistance").constraint(Constraint::Positive),
-    ParamSpec::new("roff", "Ohm", Default::Value(1e9), "ideal diode: off resistance").constraint(Constraint::Positive),
-    ParamSpec::new("vf", "V", Default::Value(0.0), "ideal diode: forward threshold voltage"),
+    ParamSpec::new("ron", "Ohm", ParamDefault::Value(1e-3), "ideal diode: on resistance")
+        .constraint(Constraint::Positive),
+    ParamSpec::new("roff", "Ohm", ParamDefault::Value(1e9), "ideal diode: off resistance")
+        .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "vf",
+        "V",
+        ParamDefault::Value(0.0),
+        "ideal diode: forward threshold voltage",
+    ),
 ];
+
+/// The internal anode node of a diode with series resistance.
+static INNER_ANODE: [InternalDecl; 1] = [InternalDecl::new("a", Nature::across(Domain::Electrical))];
+
+const DOC: &str = "diode, anode p, cathode n: Shockley i = IS·(exp(v/(N·Vt)) − 1) with RS, or ideal piecewise linear";
 
 #[derive(Debug, Clone, Copy)]
 enum Model {
@@ -43,78 +55,105 @@ enum Model {
 pub struct Diode {
     name: String,
     model: Model,
-    junction: Option<Conductance>,
-    series: Option<Conductance>,
-    anode: Unknown,
+    /// The junction voltage of the last iteration (for limiting).
     vd_last: f64,
+    /// The ideal diode's region.
     on: bool,
 }
 
-static INTERNAL: [InternalDecl; 1] = [InternalDecl {
-    name: "a",
-    nature: Nature::across(Domain::Electrical),
-}];
+/// The wiring of a [`Diode`].
+#[derive(Debug, Clone, Copy)]
+pub struct DiodeWiring {
+    anode: Unknown,
+    /// From the inner anode (the anode without series resistance) to the
+    /// cathode.
+    junction: Conductance,
+    /// The series resistance, anode to inner anode, when `rs > 0`.
+    series: Option<Conductance>,
+}
 
-impl Diode {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for Diode {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "diode",
         letter: Some('D'),
-        doc: "diode, anode p, cathode n: Shockley i = IS·(exp(v/(N·Vt)) − 1) with RS, or ideal piecewise linear",
+        doc: DOC,
         terminals: &TWO_PIN,
+        internals: &[],
         params: &D_PARAMS,
         quantities: &IV,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        if p.get("ideal") >= 0.5 {
+            Self::ideal(name, p.get("ron"), p.get("roff"), p.get("vf"))
+        } else {
+            Self::shockley(name, p.get("is"), p.get("n"), p.get("rs"))
+        }
+    }
+}
+
+impl Diode {
+    /// The descriptor of a Shockley diode with series resistance (`rs > 0`):
+    /// [`Diode::DESCRIPTOR`] with the inner anode node as internal unknown.
+    pub const SERIES_DESCRIPTOR: &'static Descriptor = &Descriptor {
+        internals: &INNER_ANODE,
+        ..*Self::DESCRIPTOR
+    };
 
     /// A Shockley diode.
-    pub fn shockley(name: &str, is: f64, n: f64, rs: f64) -> Self {
+    pub fn shockley(name: &str, is: f64, n: f64, rs: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        let (is, n, rs) = (
+            check_param(params, name, "is", is)?,
+            check_param(params, name, "n", n)?,
+            check_param(params, name, "rs", rs)?,
+        );
         let nvt = n * VT_27C;
-        Diode {
-            name: name.into(),
-            model: Model::Shockley {
+        Ok(Self::with_model(
+            name,
+            Model::Shockley {
                 is,
                 nvt,
                 vcrit: nvt * (nvt / (std::f64::consts::SQRT_2 * is)).ln(),
                 rs,
             },
-            junction: None,
-            series: None,
-            anode: Unknown::GROUND,
-            vd_last: 0.0,
-            on: false,
-        }
+        ))
     }
 
     /// An ideal piecewise-linear diode: `i = v/roff` below `vf`,
     /// `vf/roff + (v − vf)/ron` above.
-    pub fn ideal(name: &str, ron: f64, roff: f64, vf: f64) -> Self {
-        Diode {
-            name: name.into(),
-            model: Model::Ideal {
+    pub fn ideal(name: &str, ron: f64, roff: f64, vf: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        let (ron, roff, vf) = (
+            check_param(params, name, "ron", ron)?,
+            check_param(params, name, "roff", roff)?,
+            check_param(params, name, "vf", vf)?,
+        );
+        Ok(Self::with_model(
+            name,
+            Model::Ideal {
                 gon: 1.0 / ron,
                 goff: 1.0 / roff,
                 vf,
             },
-            junction: None,
-            series: None,
-            anode: Unknown::GROUND,
+        ))
+    }
+
+    fn with_model(name: &str, model: Model) -> Self {
+        Diode {
+            name: name.into(),
+            model,
             vd_last: 0.0,
             on: false,
         }
     }
 
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(if p.get("ideal") >= 0.5 {
-            Self::ideal(name, p.get("ron"), p.get("roff"), p.get("vf"))
-        } else {
-            Self::shockley(name, p.get("is"), p.get("n"), p.get("rs"))
-        })
-    }
-
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
-        Self::from_params(name, &ParamValues::resolve(&D_PARAMS, name, given)?)
+        Self::from_params(name, &ParamValues::resolve(Self::DESCRIPTOR.params, name, given)?)
+    }
+
+    fn has_series(&self) -> bool {
+        matches!(self.model, Model::Shockley { rs, .. } if rs > 0.0)
     }
 
     fn current(&self, vd: f64) -> (f64, f64) {
@@ -141,9 +180,40 @@ impl Diode {
         }
     }
 
-    fn vd(&self, v: &View<'_>) -> f64 {
-        let j = self.junction.expect("set up");
-        v.across(j.a, j.b)
+    fn vd(w: &DiodeWiring, v: &View<'_>) -> f64 {
+        w.junction.across_in(v)
+    }
+
+    /// Hook: the ideal diode's junction voltage crossing `vf` within the
+    /// step (a Shockley diode has no events).
+    fn event(&self, w: &DiodeWiring, v: &View<'_>) -> Option<f64> {
+        let Model::Ideal { vf, .. } = self.model else {
+            return None;
+        };
+        let j = w.junction;
+        let (v0, v1) = (v.x_prev(j.a) - v.x_prev(j.b), v.across(j.a, j.b));
+        let crossed = if self.on { v1 < vf } else { v1 > vf };
+        if !crossed {
+            return None;
+        }
+        Some(v.crossing_time(v0, v1, vf))
+    }
+
+    /// Hook: the ideal diode takes the region of the accepted solution.
+    fn accept_step(&mut self, w: &DiodeWiring, a: &mut Accept<'_>) {
+        if let Model::Ideal { vf, .. } = self.model {
+            let vd = Self::vd(w, a.view());
+            a.switch(&mut self.on, vd > vf);
+        }
+    }
+
+    /// Hook: the ideal diode's region from the solution.
+    fn settle_region(&mut self, w: &DiodeWiring, v: &View<'_>) -> bool {
+        if let Model::Ideal { vf, .. } = self.model {
+            let on = Self::vd(w, v) > vf;
+            return switch_state(&mut self.on, on);
+        }
+        false
     }
 }
 
@@ -166,40 +236,42 @@ fn pnjlim(vnew: f64, vold: f64, nvt: f64, vcrit: f64) -> (f64, bool) {
 }
 
 impl Component for Diode {
+    type Wiring = DiodeWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_region),
+        event_time: Some(Self::event),
+        ..Hooks::NONE
+    };
+    fn descriptor(&self) -> &'static Descriptor {
+        if self.has_series() {
+            Self::SERIES_DESCRIPTOR
+        } else {
+            Self::DESCRIPTOR
+        }
+    }
     fn name(&self) -> &str {
         &self.name
     }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO_PIN
-    }
-    fn internals(&self) -> &[InternalDecl] {
-        match self.model {
-            Model::Shockley { rs, .. } if rs > 0.0 => &INTERNAL,
-            _ => &[],
-        }
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+    fn setup(&self, s: &mut Setup<'_>) -> Result<DiodeWiring, BuildError> {
         let (a, k) = (s.terminal(0), s.terminal(1));
-        self.anode = a;
-        let inner = match self.model {
-            Model::Shockley { rs, .. } if rs > 0.0 => {
-                let ai = s.internal(0);
-                self.series = Some(Conductance::reserve(s, a, ai));
-                ai
-            }
-            _ => a,
+        let (inner, series) = if self.has_series() {
+            let ai = s.internal(0);
+            (ai, Some(Conductance::reserve(s, a, ai)))
+        } else {
+            (a, None)
         };
-        self.junction = Some(Conductance::reserve(s, inner, k));
-        Ok(())
+        Ok(DiodeWiring {
+            anode: a,
+            junction: Conductance::reserve(s, inner, k),
+            series,
+        })
     }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        if let (Some(sr), Model::Shockley { rs, .. }) = (self.series, self.model) {
+    fn load(&mut self, w: &DiodeWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        if let (Some(sr), Model::Shockley { rs, .. }) = (w.series, self.model) {
             sr.stamp(l, 1.0 / rs);
         }
-        let j = self.junction.expect("set up");
+        let j = w.junction;
         let mut vd = j.across(l);
         if let Model::Shockley { nvt, vcrit, .. } = self.model {
             if l.iteration() != usize::MAX {
@@ -218,51 +290,17 @@ impl Component for Diode {
     fn is_linear(&self) -> bool {
         matches!(self.model, Model::Ideal { .. })
     }
-    fn has_events(&self) -> bool {
-        matches!(self.model, Model::Ideal { .. })
-    }
-    fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let Model::Ideal { vf, .. } = self.model else {
-            return None;
-        };
-        let j = self.junction.expect("set up");
-        let (v0, v1) = (v.x_prev(j.a) - v.x_prev(j.b), v.across(j.a, j.b));
-        let crossed = if self.on { v1 < vf } else { v1 > vf };
-        if !crossed {
-            return None;
-        }
-        Some(v.crossing_time(v0, v1, vf))
-    }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        if let Model::Ideal { vf, .. } = self.model {
-            let vd = self.vd(a.view());
-            a.switch(&mut self.on, vd > vf);
-        }
-    }
-    fn settle(&mut self, v: &View<'_>) -> bool {
-        if let Model::Ideal { vf, .. } = self.model {
-            let on = self.vd(v) > vf;
-            return switch_state(&mut self.on, on);
-        }
-        false
-    }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
-    }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let vd = self.vd(v);
+    fn quantity(&self, w: &DiodeWiring, k: usize, v: &View<'_>) -> f64 {
+        let vd = Self::vd(w, v);
         let (i, _) = self.current(vd);
-        let u = v.across(self.anode, self.junction.expect("set up").b);
+        let u = v.across(w.anode, w.junction.b);
         match k {
             0 => i,
             1 => u,
             _ => u * i,
         }
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        self.quantity(2, v)
+    fn dissipated_power(&self, w: &DiodeWiring, v: &View<'_>) -> f64 {
+        self.quantity(w, 2, v)
     }
 }

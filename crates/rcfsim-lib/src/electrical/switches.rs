@@ -4,28 +4,39 @@
 //! PSCAD interpolates to the switching instant), then a discontinuity.
 
 use super::{FOUR_PIN, IV, TWO_PIN};
-use rcfsim_core::component::{switch_state, Accept, Branch, BranchKind, Load, QuantityDecl, Setup, TerminalDecl, View};
+use rcfsim_core::component::{
+    switch_state, Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, Load, Setup, View,
+};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::Unknown;
-use rcfsim_core::param::{ComponentInfo, Constraint, Default, ParamSpec, ParamValues};
+use rcfsim_core::param::{check_opt, check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
 use rcfsim_core::stamp::Conductance;
 use rcfsim_core::Component;
 
+/// `i`, `v`, `p` of a conductance `g` across `u`.
+fn iv_quantity(k: usize, u: f64, g: f64) -> f64 {
+    match k {
+        0 => u * g,
+        1 => u,
+        _ => u * u * g,
+    }
+}
+
 static SW_PARAMS: [ParamSpec; 5] = [
-    ParamSpec::new("vt", "V", Default::Value(0.0), "threshold voltage"),
+    ParamSpec::new("vt", "V", ParamDefault::Value(0.0), "threshold voltage"),
     ParamSpec::new(
         "vh",
         "V",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "hysteresis voltage (on above VT+VH, off below VT−VH)",
     )
     .constraint(Constraint::NonNegative),
-    ParamSpec::new("ron", "Ohm", Default::Value(1.0), "on resistance").constraint(Constraint::Positive),
-    ParamSpec::new("roff", "Ohm", Default::Value(1e12), "off resistance").constraint(Constraint::Positive),
+    ParamSpec::new("ron", "Ohm", ParamDefault::Value(1.0), "on resistance").constraint(Constraint::Positive),
+    ParamSpec::new("roff", "Ohm", ParamDefault::Value(1e12), "off resistance").constraint(Constraint::Positive),
     ParamSpec::new(
         "on",
         "0|1",
-        Default::Value(0.0),
+        ParamDefault::Value(0.0),
         "initial state when the control lies inside the hysteresis band",
     )
     .constraint(Constraint::Range(0.0, 1.0)),
@@ -41,48 +52,64 @@ pub struct Switch {
     gon: f64,
     goff: f64,
     on: bool,
-    g: Option<Conductance>,
-    ctl: (Unknown, Unknown),
 }
 
-impl Switch {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+/// The wiring of a [`Switch`].
+#[derive(Debug, Clone, Copy)]
+pub struct SwitchWiring {
+    /// Between `p` and `n`.
+    g: Conductance,
+    /// The control pair, `cp` and `cn`.
+    cp: Unknown,
+    cn: Unknown,
+}
+
+impl SwitchWiring {
+    fn control(&self, v: &View<'_>) -> f64 {
+        v.across(self.cp, self.cn)
+    }
+}
+
+impl FromParams for Switch {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "vswitch",
         letter: Some('S'),
         doc: "voltage-controlled switch with hysteresis (SPICE SW model), control v(cp,cn)",
         terminals: &FOUR_PIN,
+        internals: &[],
         params: &SW_PARAMS,
         quantities: &IV,
     };
-    /// A switch.
-    pub fn new(name: &str, vt: f64, vh: f64, ron: f64, roff: f64, on: bool) -> Self {
-        Switch {
-            name: name.into(),
-            vt,
-            vh,
-            gon: 1.0 / ron,
-            goff: 1.0 / roff,
-            on,
-            g: None,
-            ctl: (Unknown::GROUND, Unknown::GROUND),
-        }
-    }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(
             name,
             p.get("vt"),
             p.get("vh"),
             p.get("ron"),
             p.get("roff"),
             p.get("on") >= 0.5,
-        ))
+        )
+    }
+}
+
+impl Switch {
+    /// A switch.
+    pub fn new(name: &str, vt: f64, vh: f64, ron: f64, roff: f64, on: bool) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        Ok(Switch {
+            name: name.into(),
+            vt: check_param(params, name, "vt", vt)?,
+            vh: check_param(params, name, "vh", vh)?,
+            gon: 1.0 / check_param(params, name, "ron", ron)?,
+            goff: 1.0 / check_param(params, name, "roff", roff)?,
+            on,
+        })
     }
     /// Resolve and construct from (name, value) pairs.
     pub fn with(name: &str, given: &[(&str, f64)]) -> Result<Self, BuildError> {
-        Self::from_params(name, &ParamValues::resolve(&SW_PARAMS, name, given)?)
+        Self::from_params(name, &ParamValues::resolve(Self::DESCRIPTOR.params, name, given)?)
     }
+    /// On above `vt + vh`, off below `vt − vh`, unchanged in between.
     fn next_state(&self, c: f64) -> bool {
         if self.on {
             c >= self.vt - self.vh
@@ -97,83 +124,72 @@ impl Switch {
             self.goff
         }
     }
-}
-
-fn iv_quantity(k: usize, u: f64, g: f64) -> f64 {
-    match k {
-        0 => u * g,
-        1 => u,
-        _ => u * u * g,
-    }
-}
-
-impl Component for Switch {
-    fn topology(&self) -> Vec<Branch> {
-        vec![Branch::new(0, 1, BranchKind::Conductive)]
-    }
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &FOUR_PIN
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.g = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
-        self.ctl = (s.terminal(2), s.terminal(3));
-        Ok(())
-    }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        self.g.expect("set up").stamp(l, self.g_now());
-        Ok(())
-    }
-    fn has_events(&self) -> bool {
-        true
-    }
-    fn event_time(&self, v: &View<'_>) -> Option<f64> {
-        let (c0, c1) = (
-            v.x_prev(self.ctl.0) - v.x_prev(self.ctl.1),
-            v.across(self.ctl.0, self.ctl.1),
-        );
+    /// Hook: the control crossing the threshold of the present state.
+    fn event(&self, w: &SwitchWiring, v: &View<'_>) -> Option<f64> {
+        let (c0, c1) = (v.x_prev(w.cp) - v.x_prev(w.cn), w.control(v));
         if self.next_state(c1) == self.on {
             return None;
         }
         let thr = if self.on { self.vt - self.vh } else { self.vt + self.vh };
         Some(v.crossing_time(c0, c1, thr))
     }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        let c = a.view().across(self.ctl.0, self.ctl.1);
+    /// Hook: the state of the accepted control voltage.
+    fn accept_step(&mut self, w: &SwitchWiring, a: &mut Accept<'_>) {
+        let c = w.control(a.view());
         let s = self.next_state(c);
         a.switch(&mut self.on, s);
     }
-    fn settle(&mut self, v: &View<'_>) -> bool {
-        let s = self.next_state(v.across(self.ctl.0, self.ctl.1));
+    /// Hook: the state of the solution's control voltage.
+    fn settle_state(&mut self, w: &SwitchWiring, v: &View<'_>) -> bool {
+        let s = self.next_state(w.control(v));
         switch_state(&mut self.on, s)
     }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
+}
+
+impl Component for Switch {
+    type Wiring = SwitchWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_state),
+        event_time: Some(Self::event),
+        ..Hooks::NONE
+    };
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
     }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let g = self.g.expect("set up");
-        iv_quantity(k, v.across(g.a, g.b), self.g_now())
+    fn name(&self) -> &str {
+        &self.name
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        self.quantity(2, v)
+    fn topology(&self) -> Vec<Branch> {
+        // The control pair only senses.
+        vec![Branch::new(0, 1, BranchKind::Conductive)]
+    }
+    fn setup(&self, s: &mut Setup<'_>) -> Result<SwitchWiring, BuildError> {
+        Ok(SwitchWiring {
+            g: Conductance::reserve(s, s.terminal(0), s.terminal(1)),
+            cp: s.terminal(2),
+            cn: s.terminal(3),
+        })
+    }
+    fn load(&mut self, w: &SwitchWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        w.g.stamp(l, self.g_now());
+        Ok(())
+    }
+    fn quantity(&self, w: &SwitchWiring, k: usize, v: &View<'_>) -> f64 {
+        iv_quantity(k, w.g.across_in(v), self.g_now())
+    }
+    fn dissipated_power(&self, w: &SwitchWiring, v: &View<'_>) -> f64 {
+        self.quantity(w, 2, v)
     }
 }
 
 // ---------------------------------------------------------------------------
 
 static TSW_PARAMS: [ParamSpec; 4] = [
-    ParamSpec::new("ron", "Ohm", Default::Value(1e-3), "closed resistance").constraint(Constraint::Positive),
-    ParamSpec::new("roff", "Ohm", Default::Value(1e9), "open resistance").constraint(Constraint::Positive),
-    ParamSpec::new("ton", "s", Default::Unset, "closing time").constraint(Constraint::NonNegative),
-    ParamSpec::new("toff", "s", Default::Unset, "opening time").constraint(Constraint::NonNegative),
+    ParamSpec::new("ron", "Ohm", ParamDefault::Value(1e-3), "closed resistance").constraint(Constraint::Positive),
+    ParamSpec::new("roff", "Ohm", ParamDefault::Value(1e9), "open resistance").constraint(Constraint::Positive),
+    ParamSpec::new("ton", "s", ParamDefault::Unset, "closing time").constraint(Constraint::NonNegative),
+    ParamSpec::new("toff", "s", ParamDefault::Unset, "opening time").constraint(Constraint::NonNegative),
 ];
 
 /// A switch that closes at `ton` and opens at `toff` (either optional). It
@@ -186,28 +202,44 @@ pub struct TimeSwitch {
     ton: Option<f64>,
     toff: Option<f64>,
     closed: bool,
+    /// Whether the closing (`ton`) and the opening (`toff`) instant have
+    /// been applied.
     done: [bool; 2],
-    g: Option<Conductance>,
 }
 
-impl TimeSwitch {
-    /// Type description.
-    pub const INFO: ComponentInfo = ComponentInfo {
+impl FromParams for TimeSwitch {
+    const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "tswitch",
         letter: None,
         doc: "time-controlled switch: closes at TON, opens at TOFF (exactly on the instant)",
         terminals: &TWO_PIN,
+        internals: &[],
         params: &TSW_PARAMS,
         quantities: &IV,
     };
+    fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        Self::new(name, p.get("ron"), p.get("roff"), p.opt("ton"), p.opt("toff"))
+    }
+}
+
+impl TimeSwitch {
     /// A time switch.
-    pub fn new(name: &str, ron: f64, roff: f64, ton: Option<f64>, toff: Option<f64>) -> Self {
+    pub fn new(name: &str, ron: f64, roff: f64, ton: Option<f64>, toff: Option<f64>) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        let (ron, roff) = (
+            check_param(params, name, "ron", ron)?,
+            check_param(params, name, "roff", roff)?,
+        );
+        let (ton, toff) = (
+            check_opt(params, name, "ton", ton)?,
+            check_opt(params, name, "toff", toff)?,
+        );
         let closed = match (ton, toff) {
             (None, Some(_)) => true,
             (Some(a), Some(b)) => b < a,
             _ => false,
         };
-        TimeSwitch {
+        Ok(TimeSwitch {
             name: name.into(),
             gon: 1.0 / ron,
             goff: 1.0 / roff,
@@ -215,18 +247,7 @@ impl TimeSwitch {
             toff,
             closed,
             done: [false; 2],
-            g: None,
-        }
-    }
-    /// From resolved parameters.
-    pub fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        Ok(Self::new(
-            name,
-            p.get("ron"),
-            p.get("roff"),
-            p.opt("ton"),
-            p.opt("toff"),
-        ))
+        })
     }
     fn g_now(&self) -> f64 {
         if self.closed {
@@ -235,38 +256,16 @@ impl TimeSwitch {
             self.goff
         }
     }
-}
-
-impl Component for TimeSwitch {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn type_name(&self) -> &'static str {
-        Self::INFO.type_name
-    }
-    fn terminals(&self) -> &[TerminalDecl] {
-        &TWO_PIN
-    }
-    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
-        self.g = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
-        Ok(())
-    }
-    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
-        self.g.expect("set up").stamp(l, self.g_now());
-        Ok(())
-    }
-    fn has_breakpoints(&self) -> bool {
-        true
-    }
-    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+    /// Hook: the next of `ton`, `toff` after `t`.
+    fn breakpoint(&self, t: f64) -> Option<f64> {
         [self.ton, self.toff]
             .into_iter()
             .flatten()
             .filter(|&b| b > t)
             .reduce(f64::min)
     }
-    fn settle(&mut self, v: &View<'_>) -> bool {
-        // Instants at or before the start apply from the start.
+    /// Hook: instants at or before the start apply from the start.
+    fn settle_start(&mut self, _w: &Conductance, v: &View<'_>) -> bool {
         let before = self.closed;
         for (k, (tk, state)) in [(self.ton, true), (self.toff, false)].into_iter().enumerate() {
             if tk.is_some_and(|tk| tk <= v.time()) && !self.done[k] {
@@ -276,12 +275,9 @@ impl Component for TimeSwitch {
         }
         before != self.closed
     }
-    fn has_accept(&self) -> bool {
-        true
-    }
-    fn accept(&mut self, a: &mut Accept<'_>) {
-        // The step that ends on the instant still used the old state; the
-        // new one holds from here on.
+    /// Hook: the step that ends on an instant still used the old state; the
+    /// new one holds from here on.
+    fn accept_step(&mut self, _w: &Conductance, a: &mut Accept<'_>) {
         let t = a.view().time();
         for (k, (tk, state)) in [(self.ton, true), (self.toff, false)].into_iter().enumerate() {
             if let Some(tk) = tk {
@@ -295,14 +291,33 @@ impl Component for TimeSwitch {
             }
         }
     }
-    fn quantities(&self) -> &[QuantityDecl] {
-        &IV
+}
+
+impl Component for TimeSwitch {
+    type Wiring = Conductance;
+    const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_start),
+        next_breakpoint: Some(Self::breakpoint),
+        ..Hooks::NONE
+    };
+    fn descriptor(&self) -> &'static Descriptor {
+        Self::DESCRIPTOR
     }
-    fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
-        let g = self.g.expect("set up");
-        iv_quantity(k, v.across(g.a, g.b), self.g_now())
+    fn name(&self) -> &str {
+        &self.name
     }
-    fn dissipated_power(&self, v: &View<'_>) -> f64 {
-        self.quantity(2, v)
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Conductance, BuildError> {
+        Ok(Conductance::reserve(s, s.terminal(0), s.terminal(1)))
+    }
+    fn load(&mut self, w: &Conductance, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        w.stamp(l, self.g_now());
+        Ok(())
+    }
+    fn quantity(&self, w: &Conductance, k: usize, v: &View<'_>) -> f64 {
+        iv_quantity(k, w.across_in(v), self.g_now())
+    }
+    fn dissipated_power(&self, w: &Conductance, v: &View<'_>) -> f64 {
+        self.quantity(w, 2, v)
     }
 }

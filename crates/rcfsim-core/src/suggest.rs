@@ -1,18 +1,15 @@
-//! "Did you mean" suggestions.
-//!
-//! The rule of `rcfsim_core::param::suggest` (closest candidate by edit
-//! distance, at most `max(2, len/3)` edits), so that messages from the
-//! parser and from the elaborator agree, plus one restriction: a candidate
-//! must keep something of the name (fewer edits than the longer of the
-//! two has characters), so `a` does not suggest `r`. It is repeated here
-//! so that the syntax layer does not depend on the solver crate.
+//! "Did you mean" suggestions, the one implementation every message uses
+//! (parameter names, component types, nodes, directives): the closest
+//! candidate by edit distance, at most `max(2, len/3)` edits, and a
+//! candidate must keep something of the name (fewer edits than the longer
+//! of the two has characters), so `a` does not suggest `r`.
 
 /// Names longer than this get no suggestion (keeps garbage input cheap).
 const MAX_LEN: usize = 64;
 
 /// The closest candidate to `name` by edit distance, if reasonably close.
 /// Case-insensitive; ties go to the first candidate.
-pub(crate) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     if name.chars().count() > MAX_LEN {
         return None;
     }
@@ -27,7 +24,7 @@ pub(crate) fn suggest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a s
 }
 
 /// `", did you mean 'x'?"`, or nothing.
-pub(crate) fn did_you_mean(suggestion: &Option<String>) -> String {
+pub fn did_you_mean(suggestion: &Option<String>) -> String {
     suggestion
         .as_ref()
         .map(|s| format!(", did you mean '{s}'?"))

@@ -1,0 +1,20 @@
+//! Electric machines: one file each.
+//!
+//! - [`DcMachine`] (`dc`): armature R, L, back-EMF and torque constants,
+//!   rotor inertia and friction; a conditional heat port.
+//! - [`MapMachine`] (`map`): a torque source within its torque and power
+//!   limits, its bus power from an efficiency map or a constant.
+//! - [`Pmsm`] (`pmsm`): the PMSM dq model behind an averaged inverter; a
+//!   conditional heat port.
+//!
+//! The heat ports are Modelica's conditional heat ports: the terminal
+//! `heat`, present with the flag parameter `heat=1`
+//! ([`HeatPort`](crate::generic::HeatPort)).
+
+mod dc;
+mod map;
+mod pmsm;
+
+pub use dc::{DcMachine, DcMachineWiring};
+pub use map::{MapMachine, MapMachineWiring};
+pub use pmsm::{Pmsm, PmsmWiring};

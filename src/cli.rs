@@ -1,0 +1,166 @@
+//! The `rcfsim` command line as a library function (see
+//! `../shared/CONTRACT.md` and `docs/cli.md`): [`main_with`] takes the
+//! [`Registry`] of component types, so a crate that adds its own components
+//! gets the whole command line with them (`examples/thermistor.rs`).
+
+use crate::output::Format;
+use crate::run::{Failure, Overrides};
+use clap::{Parser, Subcommand, ValueEnum};
+use rcfsim_core::integrate::Method;
+use rcfsim_lib::Registry;
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "rcfsim",
+    version,
+    about = "Transient simulation of vehicular power systems in resistive companion form"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Backward Euler.
+    Be,
+    /// Trapezoidal.
+    Trap,
+    /// Gear-2 (BDF2).
+    Gear2,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Elaborate DECK and run its analyses (.op, .tran).
+    Run {
+        /// The netlist.
+        deck: PathBuf,
+        /// Results file (default: standard output).
+        #[arg(short = 'o', long = "output")]
+        out: Option<PathBuf>,
+        /// Results format.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: Format,
+        /// Integration method (overrides .options method=).
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Time step (overrides the .tran TSTEP).
+        #[arg(long, value_parser = parse_number)]
+        step: Option<f64>,
+        /// End time (overrides the .tran TSTOP).
+        #[arg(long, value_parser = parse_number)]
+        stop: Option<f64>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+        /// Keep the whole-system energy ledger: a per-component table on
+        /// standard error (unless --quiet) and `meta.energy` in JSON.
+        #[arg(long)]
+        energy: bool,
+    },
+    /// Parse, elaborate and check DECK; print a summary.
+    Check {
+        /// The netlist.
+        deck: PathBuf,
+    },
+    /// List the registered components, or show one in full.
+    Components {
+        /// A type name (`resistor`) or SPICE letter (`R`).
+        name: Option<String>,
+        /// Print the Markdown reference (docs/components.md).
+        #[arg(long)]
+        markdown: bool,
+    },
+}
+
+fn parse_number(s: &str) -> Result<f64, String> {
+    match rcfsim_netlist::parse_number(s) {
+        Some(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Some(v) => Err(format!("{v}: expected a positive time")),
+        None => Err(format!("'{s}': expected a number such as 1e-6, 10u or 5m")),
+    }
+}
+
+fn fail(f: Failure) -> ExitCode {
+    eprintln!("error: {}", f.message());
+    ExitCode::from(f.code())
+}
+
+/// The `rcfsim` command line over `registry`, with the process's arguments.
+pub fn main_with(registry: Registry) -> ExitCode {
+    run_args(&registry, std::env::args_os())
+}
+
+/// The command line over `registry` with `args` (the first is the program
+/// name), as a process would run it: the exit code, the results on standard
+/// output or the `-o` file, messages on standard error.
+pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<OsString> + Clone>) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            // Help and version exit 0, usage errors 2 (clap's codes).
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
+    match cli.command {
+        Command::Run {
+            deck,
+            out,
+            format,
+            method,
+            step,
+            stop,
+            quiet,
+            energy,
+        } => {
+            let ov = Overrides {
+                method: method.map(|m| match m {
+                    MethodArg::Be => Method::BackwardEuler,
+                    MethodArg::Trap => Method::Trapezoidal,
+                    MethodArg::Gear2 => Method::Gear2,
+                }),
+                step,
+                stop,
+                quiet,
+                energy,
+            };
+            match crate::run::run(&deck, out.as_ref(), format, &ov, registry) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(f) => fail(f),
+            }
+        }
+        Command::Check { deck } => match crate::run::check(&deck, registry) {
+            Ok(s) => {
+                print!("{s}");
+                ExitCode::SUCCESS
+            }
+            Err(f) => fail(f),
+        },
+        Command::Components { name, markdown } => {
+            if markdown {
+                print!("{}", crate::catalogue::markdown(registry));
+                return ExitCode::SUCCESS;
+            }
+            match name {
+                None => print!("{}", crate::catalogue::list(registry)),
+                Some(n) => match crate::catalogue::show(registry, &n) {
+                    Some(s) => print!("{s}"),
+                    None => {
+                        let hint = rcfsim_core::suggest::suggest(&n, registry.type_names())
+                            .map(|s| format!("; did you mean '{s}'?"))
+                            .unwrap_or_default();
+                        return fail(Failure::Input(format!(
+                            "unknown component '{n}'{hint} (see `rcfsim components`)"
+                        )));
+                    }
+                },
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}
