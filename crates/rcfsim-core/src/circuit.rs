@@ -8,16 +8,11 @@ use crate::group::Components;
 use crate::integrate::StateStore;
 use crate::linsolve::{make_solver, FactorError};
 use crate::matrix::{PatternBuilder, Unknown};
+// The reference-node names live with `Unknown::GROUND`, below the simulator;
+// re-exported here where they were first declared.
+pub use crate::matrix::{is_ground, GROUND_NAMES};
 use crate::sim::{Options, Simulator, UnknownInfo, UnknownKind};
 use std::collections::HashMap;
-
-/// Names of the reference node (of every domain).
-pub const GROUND_NAMES: [&str; 2] = ["0", "gnd"];
-
-/// True for a reference-node name.
-pub fn is_ground(name: &str) -> bool {
-    GROUND_NAMES.iter().any(|g| g.eq_ignore_ascii_case(name))
-}
 
 #[derive(Debug, Clone)]
 pub(crate) struct NodeInfo {

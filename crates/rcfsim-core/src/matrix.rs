@@ -8,6 +8,14 @@
 //! resolve to a trash position past the end, so stamping never branches on
 //! the ground node.
 
+/// Names of the reference node (of every domain).
+pub const GROUND_NAMES: [&str; 2] = ["0", "gnd"];
+
+/// True for a reference-node name (case-insensitive).
+pub fn is_ground(name: &str) -> bool {
+    GROUND_NAMES.iter().any(|g| g.eq_ignore_ascii_case(name))
+}
+
 /// An unknown of the global system, or the reference node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Unknown(pub(crate) u32);

@@ -21,7 +21,7 @@ use crate::error::SimError;
 use crate::group::Components;
 use crate::integrate::{Coeffs, Method, StateStore};
 use crate::linsolve::{FactorError, LinearSolver, SolverKind};
-use crate::matrix::{Pattern, Unknown};
+use crate::matrix::{is_ground, Pattern, Unknown};
 use crate::record::{eval, Column, Probe, Sink};
 
 /// Solver options (SPICE's `.options`).
@@ -460,7 +460,7 @@ impl Simulator {
     /// The unknown of node `name` (`None` for unknown names; the reference
     /// node gives [`Unknown::GROUND`]).
     pub fn node(&self, name: &str) -> Option<Unknown> {
-        if crate::circuit::is_ground(name) {
+        if is_ground(name) {
             return Some(Unknown::GROUND);
         }
         self.unknowns
