@@ -1,0 +1,343 @@
+//! Small components for the simulator's unit tests (the component library
+//! lives in another crate, above this one).
+
+use crate::component::{Component, InternalDecl, Load, Mode, Setup, TerminalDecl, View};
+use crate::domain::{Domain, Nature};
+use crate::error::{BuildError, ComponentError};
+use crate::integrate::StateId;
+use crate::stamp::{through_source, AcrossConstraint, Conductance};
+
+const TWO: [TerminalDecl; 2] = [
+    TerminalDecl::new("p", Domain::Electrical),
+    TerminalDecl::new("n", Domain::Electrical),
+];
+const BRANCH: [InternalDecl; 1] = [InternalDecl {
+    name: "i",
+    nature: Nature::through(Domain::Electrical),
+}];
+
+macro_rules! named {
+    () => {
+        fn name(&self) -> &str {
+            self.name
+        }
+        fn type_name(&self) -> &'static str {
+            "test"
+        }
+        fn terminals(&self) -> &[TerminalDecl] {
+            &TWO
+        }
+    };
+}
+
+/// A linear resistor.
+pub struct Resistor {
+    name: &'static str,
+    g: f64,
+    c: Option<Conductance>,
+}
+
+impl Resistor {
+    pub fn new(name: &'static str, r: f64) -> Self {
+        Resistor {
+            name,
+            g: 1.0 / r,
+            c: None,
+        }
+    }
+}
+
+impl Component for Resistor {
+    named!();
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        self.c.expect("set up").stamp(l, self.g);
+        Ok(())
+    }
+}
+
+/// A current source of `i`, scaled in source stepping, from `p` through
+/// the source to `n`.
+pub struct CurrentSource {
+    name: &'static str,
+    i: f64,
+    ends: (crate::matrix::Unknown, crate::matrix::Unknown),
+}
+
+impl CurrentSource {
+    pub fn new(name: &'static str, i: f64) -> Self {
+        let g = crate::matrix::Unknown::GROUND;
+        CurrentSource { name, i, ends: (g, g) }
+    }
+}
+
+impl Component for CurrentSource {
+    named!();
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.ends = (s.terminal(0), s.terminal(1));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let sf = l.source_factor();
+        through_source(l, self.ends.0, self.ends.1, self.i * sf);
+        Ok(())
+    }
+}
+
+/// A voltage source stepping from 0 to `v` just after `t_step` (a
+/// breakpoint); `t_step < 0` is a DC source. Scaled in source stepping.
+pub struct StepSource {
+    name: &'static str,
+    v: f64,
+    t_step: f64,
+    c: Option<AcrossConstraint>,
+}
+
+impl StepSource {
+    pub fn new(name: &'static str, v: f64, t_step: f64) -> Self {
+        StepSource {
+            name,
+            v,
+            t_step,
+            c: None,
+        }
+    }
+}
+
+/// A DC voltage source.
+pub struct VoltageSource;
+
+impl VoltageSource {
+    #[allow(clippy::new_ret_no_self)]
+    pub fn new(name: &'static str, v: f64) -> StepSource {
+        StepSource::new(name, v, -1.0)
+    }
+}
+
+impl Component for StepSource {
+    named!();
+    fn internals(&self) -> &[InternalDecl] {
+        &BRANCH
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.c = Some(AcrossConstraint::reserve(
+            s,
+            s.terminal(0),
+            s.terminal(1),
+            s.internal(0),
+        ));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let on = self.t_step < 0.0 || (l.mode() == Mode::Tran && l.time() > self.t_step);
+        let v = if on { self.v * l.source_factor() } else { 0.0 };
+        self.c.expect("set up").stamp(l, v);
+        Ok(())
+    }
+    fn has_breakpoints(&self) -> bool {
+        self.t_step >= 0.0
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        (t < self.t_step).then_some(self.t_step)
+    }
+}
+
+/// A linear capacitor (a storage element: the core adds its history
+/// currents when the factorisation is reused).
+pub struct Capacitor {
+    name: &'static str,
+    c: f64,
+    g: Option<Conductance>,
+    q: Option<StateId>,
+}
+
+impl Capacitor {
+    pub fn new(name: &'static str, c: f64) -> Self {
+        Capacitor {
+            name,
+            c,
+            g: None,
+            q: None,
+        }
+    }
+}
+
+impl Component for Capacitor {
+    named!();
+    fn needs_rhs_load(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        let (a, b) = (s.terminal(0), s.terminal(1));
+        self.g = Some(Conductance::reserve(s, a, b));
+        self.q = Some(s.linear_storage("charge", 1e-14, &[(a, self.c), (b, -self.c)], &[(a, -1.0), (b, 1.0)]));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let g = self.g.expect("set up");
+        let v = g.across(l);
+        let (qdot, a0) = l.integrate(self.q.expect("set up"), self.c * v);
+        // i = q̇(v) linearised: G = a₀·C, b = a₀·C·v − q̇.
+        g.stamp_linearized(l, qdot, a0 * self.c, v);
+        Ok(())
+    }
+}
+
+/// A nonlinear conductance `i = k·(v³ + v)`.
+pub struct Cubic {
+    name: &'static str,
+    k: f64,
+    c: Option<Conductance>,
+}
+
+impl Cubic {
+    pub fn new(name: &'static str, k: f64) -> Self {
+        Cubic { name, k, c: None }
+    }
+}
+
+impl Component for Cubic {
+    named!();
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let c = self.c.expect("set up");
+        let v = c.across(l);
+        c.stamp_linearized(l, self.k * (v * v * v + v), self.k * (3.0 * v * v + 1.0), v);
+        Ok(())
+    }
+}
+
+/// A junction diode `i = Iₛ·(e^{v/Vₜ} − 1)`, without voltage limiting.
+pub struct Diode {
+    name: &'static str,
+    is: f64,
+    vt: f64,
+    c: Option<Conductance>,
+}
+
+impl Diode {
+    pub fn new(name: &'static str, is: f64, vt: f64) -> Self {
+        Diode { name, is, vt, c: None }
+    }
+}
+
+impl Component for Diode {
+    named!();
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, s: &mut Setup<'_>) -> Result<(), BuildError> {
+        self.c = Some(Conductance::reserve(s, s.terminal(0), s.terminal(1)));
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        let c = self.c.expect("set up");
+        let v = c.across(l);
+        let e = (v / self.vt).exp();
+        c.stamp_linearized(l, self.is * (e - 1.0), self.is * e / self.vt, v);
+        Ok(())
+    }
+}
+
+/// Stamps nothing and never lets Newton converge.
+pub struct Stubborn {
+    name: &'static str,
+}
+
+impl Stubborn {
+    pub fn new(name: &'static str) -> Self {
+        Stubborn { name }
+    }
+}
+
+impl Component for Stubborn {
+    named!();
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        l.not_converged();
+        Ok(())
+    }
+}
+
+/// Stamps nothing; Newton does not converge in a time step longer than
+/// `h_max` (a model that needs short steps, found only by failing).
+pub struct Stiffening {
+    name: &'static str,
+    h_max: f64,
+}
+
+impl Stiffening {
+    pub fn new(name: &'static str, h_max: f64) -> Self {
+        Stiffening { name, h_max }
+    }
+}
+
+impl Component for Stiffening {
+    named!();
+    fn is_linear(&self) -> bool {
+        false
+    }
+    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
+        Ok(())
+    }
+    fn load(&mut self, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        if l.mode() == Mode::Tran && l.time() - l.time_prev() > self.h_max {
+            l.not_converged();
+        }
+        Ok(())
+    }
+}
+
+/// No terminals; supplies `a·t + b` W, dissipates `t²` W, stores `t` J.
+pub struct PowerRamp {
+    name: &'static str,
+    a: f64,
+    b: f64,
+}
+
+impl PowerRamp {
+    pub fn new(name: &'static str, a: f64, b: f64) -> Self {
+        PowerRamp { name, a, b }
+    }
+}
+
+impl Component for PowerRamp {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn type_name(&self) -> &'static str {
+        "test"
+    }
+    fn terminals(&self) -> &[TerminalDecl] {
+        &[]
+    }
+    fn setup(&mut self, _s: &mut Setup<'_>) -> Result<(), BuildError> {
+        Ok(())
+    }
+    fn load(&mut self, _l: &mut Load<'_>) -> Result<(), ComponentError> {
+        Ok(())
+    }
+    fn supplied_power(&self, v: &View<'_>) -> f64 {
+        self.a * v.time() + self.b
+    }
+    fn dissipated_power(&self, v: &View<'_>) -> f64 {
+        v.time() * v.time()
+    }
+    fn stored_energy(&self, v: &View<'_>) -> f64 {
+        v.time()
+    }
+}
