@@ -42,6 +42,7 @@ use rcfsim::core::stamp::Conductance;
 use rcfsim::core::Circuit;
 use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::VoltageSource;
+use rcfsim::ColumnByName;
 
 /// Reference temperature of `R25` (25 °C), K.
 pub const T25: f64 = 298.15;

@@ -8,6 +8,8 @@
 
 pub use rcfsim_core as core;
 pub use rcfsim_lib as lib;
+/// `sim.column("v(out)")`: output names parsed by the netlist layer.
+pub use rcfsim_netlist::names::ColumnByName;
 
 pub mod catalogue;
 pub mod output;

@@ -7,6 +7,7 @@ use rcfsim_core::integrate::Method;
 use rcfsim_core::record::{Column, Sink};
 use rcfsim_core::sim::Simulator;
 use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
+use rcfsim_netlist::names::ColumnByName;
 use rcfsim_netlist::SourceMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -11,6 +11,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
 use rcfsim::lib::electrical::switches::TimeSwitch;
+use rcfsim::ColumnByName;
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
 

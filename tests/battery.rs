@@ -7,6 +7,7 @@ use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim::lib::thermal::{HeatCapacitor, TemperatureSource};
 use rcfsim::run::{prepare, Overrides};
+use rcfsim::ColumnByName;
 use std::path::{Path, PathBuf};
 
 const TA: f64 = 298.15;

@@ -5,6 +5,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::driver::Driver;
 use rcfsim::lib::signals::{Step, Transducer};
 use rcfsim::lib::translational::{Mass, TDamper};
+use rcfsim::ColumnByName;
 
 const M: f64 = 19500.0;
 const R: f64 = 0.47;

@@ -9,6 +9,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::sources::VoltageSource;
 use rcfsim::lib::machines::DcMachine;
 use rcfsim::lib::{rotational, thermal, translational};
+use rcfsim::ColumnByName;
 
 fn spin_down() -> Circuit {
     let mut c = Circuit::new();

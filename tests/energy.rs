@@ -5,6 +5,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
 use rcfsim::lib::electrical::switches::TimeSwitch;
+use rcfsim::ColumnByName;
 
 /// A damped RLC driven by a pulse, with a switch that opens mid-run: every
 /// kind of report (source, resistor, capacitor, inductor, switch) takes

@@ -8,6 +8,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::engine::Engine;
 use rcfsim::lib::rotational::{Damper, Inertia, SpeedSource};
 use rcfsim::lib::signals::{Constant, Step};
+use rcfsim::ColumnByName;
 
 fn data(f: &str) -> String {
     format!("{}/netlists/data/{f}", env!("CARGO_MANIFEST_DIR"))

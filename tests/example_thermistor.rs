@@ -7,6 +7,7 @@ mod thermistor;
 
 use rcfsim::core::component::Component;
 use rcfsim::core::sim::{Options, TranSpec};
+use rcfsim::ColumnByName;
 use thermistor::{Demo, Thermistor, COLUMNS};
 
 /// Step and length of the transient used by the tests: the thermal time

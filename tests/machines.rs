@@ -11,6 +11,7 @@ use rcfsim::lib::electrical::sources::VoltageSource;
 use rcfsim::lib::machines::Pmsm;
 use rcfsim::lib::rotational::{Damper, Inertia, SpeedSource};
 use rcfsim::lib::signals::{Constant, Step};
+use rcfsim::ColumnByName;
 
 /// A salient machine (Ld < Lq): Rs, Ld, Lq, ψ, pole pairs, J.
 const M: (f64, f64, f64, f64, f64, f64) = (0.05, 0.3e-3, 0.6e-3, 0.08, 4.0, 0.05);

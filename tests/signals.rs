@@ -6,6 +6,7 @@ use common::*;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::machines::DcMachine;
 use rcfsim::lib::signals::{Constant, Dynamic, Linear, Pi, Step, Transducer};
+use rcfsim::ColumnByName;
 use std::path::Path;
 
 fn lag() -> Circuit {

@@ -11,6 +11,7 @@ use rcfsim::lib::rotational::{SpeedSource, TorqueSource};
 use rcfsim::lib::signals::{Constant, Transducer};
 use rcfsim::lib::translational::{ForceSource, VelocitySource};
 use rcfsim::lib::vehicle::{Pacejka, RollingWheel, SlipWheel, VehicleBody};
+use rcfsim::ColumnByName;
 
 /// Table 8-1: the bus.
 const M: f64 = 19_500.0;

@@ -5,6 +5,7 @@
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
+use rcfsim::ColumnByName;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

@@ -4,6 +4,7 @@
 
 use rcfsim::core::prelude::*;
 use rcfsim::core::sim::Stepping;
+use rcfsim::ColumnByName;
 
 /// An analytic fixture: a circuit, the probes to compare and their exact
 /// values as functions of time.

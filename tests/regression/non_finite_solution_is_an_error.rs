@@ -8,6 +8,7 @@ use rcfsim::core::error::SimError;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::Capacitor;
 use rcfsim::lib::electrical::controlled::Vccs;
+use rcfsim::ColumnByName;
 
 #[test]
 fn an_overflowing_solution_stops_the_run_with_the_node_named() {

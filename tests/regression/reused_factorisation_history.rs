@@ -11,6 +11,7 @@
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::{Capacitor, Inductor, Resistor};
 use rcfsim::lib::electrical::sources::{VoltageSource, Waveform};
+use rcfsim::ColumnByName;
 
 fn circuit() -> Circuit {
     let mut c = Circuit::new();

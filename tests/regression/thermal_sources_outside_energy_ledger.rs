@@ -11,6 +11,7 @@ use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::HeatingResistor;
 use rcfsim::lib::electrical::sources::VoltageSource;
 use rcfsim::lib::thermal::{HeatFlowSource, TemperatureSource, ThermalConductor};
+use rcfsim::ColumnByName;
 
 #[test]
 fn thermal_sources_supply_nothing_to_the_energy_ledger() {

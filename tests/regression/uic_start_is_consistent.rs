@@ -14,6 +14,7 @@
 
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::{Capacitor, Inductor, Resistor};
+use rcfsim::ColumnByName;
 
 #[test]
 fn a_uic_start_shows_the_initial_conditions_at_t0() {

@@ -139,6 +139,7 @@ pub mod elaborate;
 pub mod error;
 pub mod expr;
 pub mod lexer;
+pub mod names;
 pub mod number;
 pub mod parser;
 pub mod scope;

@@ -95,50 +95,6 @@ impl Simulator {
         })
     }
 
-    /// Resolve an output name: `v(node)`, `v(a,b)`, `i(name)`,
-    /// `name.quantity`, or a bare node name.
-    pub fn column(&self, spec: &str) -> Result<Column, String> {
-        let s = spec.trim().to_ascii_lowercase().replace(' ', "");
-        let named = |c: Column| Column { name: s.clone(), ..c };
-        let inner = |p: &str| -> Option<String> {
-            s.strip_prefix(p)
-                .and_then(|r| r.strip_prefix('('))
-                .and_then(|r| r.strip_suffix(')'))
-                .map(str::to_string)
-        };
-        if let Some(args) = inner("v") {
-            let parts: Vec<&str> = args.split(',').collect();
-            let in_spec = |e: LookupError| format!("{e} in '{spec}'");
-            return match parts.as_slice() {
-                [a] => self.node_column(a).map(named).map_err(in_spec),
-                [a, b] => self.difference_column(a, b).map(named).map_err(in_spec),
-                _ => Err(format!("'{spec}': v() takes one or two nodes")),
-            };
-        }
-        if let Some(c) = inner("i") {
-            return self.quantity_column(&c, "i").map(named).map_err(|e| e.to_string());
-        }
-        if let Some((c, q)) = s.split_once('.') {
-            // A named quantity first, then an internal unknown `comp.internal`.
-            let quantity = self.component_index(c).map(|_| self.quantity_column(c, q));
-            if let Some(Ok(col)) = quantity {
-                return Ok(named(col));
-            }
-            if let Ok(col) = self.internal_column(&s) {
-                return Ok(named(col));
-            }
-            if let Some(Err(e)) = quantity {
-                return Err(e.to_string());
-            }
-        }
-        if let Ok(col) = self.node_column(&s) {
-            return Ok(col);
-        }
-        Err(format!(
-            "'{spec}' is neither a node, a v(...)/i(...) item nor a component quantity"
-        ))
-    }
-
     /// One column per node (`v(NODE)`), the default output.
     pub fn all_node_columns(&self) -> Vec<Column> {
         self.unknowns
