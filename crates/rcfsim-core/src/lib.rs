@@ -18,12 +18,23 @@
 //! - [`circuit`]: connect components to named nodes, then
 //!   [`Circuit::build`] numbers the unknowns, reserves the matrix slots and
 //!   analyses the sparsity pattern once.
-//! - [`sim`]: the [`Simulator`]: DC operating point (gmin and source
-//!   stepping), Newton–Raphson with per-domain tolerances, the transient
-//!   driver (fixed or adaptive steps, breakpoints, events).
+//! - [`sim`]: the [`Simulator`], in layers (files under `sim/`):
+//!   - `newton.rs`: Newton–Raphson on the assembled system (load, factor
+//!     only when `G` changed, solve) and its convergence test with
+//!     per-domain tolerances;
+//!   - `op.rs`: the DC operating point (gmin and source stepping);
+//!   - `step.rs`: one transient step, shared by both drivers (the Newton
+//!     retry, the redo onto an event, the truncation-error test, accept);
+//!   - `drive.rs`: [`Simulator::tran`], the fixed and adaptive drivers
+//!     (target times, breakpoints, output times);
+//!   - `recorder.rs`: output times, probe history, interpolated rows;
+//!   - `ledger.rs`: the energy [`sim::Ledger`];
+//!   - `columns.rs`: structured output lookups
+//!     ([`Simulator::node_column`], [`Simulator::quantity_column`] …); the
+//!     netlist crate parses names like `v(a,b)` on top of them.
 //! - [`linsolve`]: faer's sparse LU (symbolic once, numeric only when `G`
 //!   changed) or a dense LU for small systems.
-//! - [`record`]: probes streamed to a [`Sink`] at the output times.
+//! - [`record`]: probes, the [`Sink`] trait and its sinks.
 //! - [`param`]: declarative parameter tables shared by the netlist parser,
 //!   `rcfsim components` and the docs.
 //!

@@ -1,6 +1,6 @@
 //! The simulator, in layers:
 //!
-//! - [`newton`](self) (`sim/newton.rs`): the linear system and Newton's
+//! - `sim/newton.rs`: the linear system and Newton's
 //!   loop over it (load, factor when `G` changed, solve, the convergence
 //!   test per unknown and per component);
 //! - `sim/op.rs`: the DC operating point (plain Newton, gmin stepping,

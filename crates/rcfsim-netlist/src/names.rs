@@ -115,7 +115,10 @@ mod tests {
         assert_eq!(col("In").name, "v(in)");
         assert_eq!(col("In").probe, node("in"));
         let d = col("v(in,mid)");
-        assert_eq!(d.probe, Probe::Difference(s.node("in").unwrap(), s.node("mid").unwrap()));
+        assert_eq!(
+            d.probe,
+            Probe::Difference(s.node("in").unwrap(), s.node("mid").unwrap())
+        );
         assert!((s.probe(&d) - 2.0).abs() < 1e-6, "{}", s.probe(&d));
         let i = col("I(R1)");
         assert_eq!(i.name, "i(r1)");
