@@ -7,6 +7,7 @@
 
 use crate::component::Mode;
 use crate::error::SimError;
+use crate::fpenv::FlushSubnormals;
 use crate::integrate::{Coeffs, Method};
 use crate::record::{Column, Sink};
 use crate::sim::ledger::Ledger;
@@ -19,7 +20,7 @@ impl Simulator {
     /// (every `spec.step` from `spec.start`) to `sink`. The caller ends the
     /// sink ([`Sink::end`]) once it has added what it wants (run metadata).
     pub fn tran(&mut self, spec: &TranSpec, cols: &[Column], sink: &mut dyn Sink) -> Result<Stats, SimError> {
-        let _fp = crate::fpenv::FlushSubnormals::new();
+        let _fp = FlushSubnormals::new();
         let bad = |m: &str| Err(SimError::Settings(m.to_string()));
         if !(spec.step > 0.0 && spec.step.is_finite()) {
             return bad("TSTEP must be positive");

@@ -7,7 +7,7 @@
 //! which matrix its factorisation belongs to, so that a linear circuit at an
 //! unchanged step only solves.
 
-use crate::component::Mode;
+use crate::component::{Load, Mode};
 use crate::error::SimError;
 use crate::group::Components;
 use crate::integrate::Coeffs;
@@ -243,7 +243,7 @@ impl Newton {
             self.values.fill(0.0);
         }
         self.rhs.fill(0.0);
-        let mut l = crate::component::Load {
+        let mut l = Load {
             n: sol.n,
             x: &sol.x,
             x_prev: &sol.x_prev,

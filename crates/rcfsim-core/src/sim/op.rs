@@ -4,6 +4,7 @@
 use crate::component::Mode;
 use crate::domain::Variable;
 use crate::error::SimError;
+use crate::fpenv::FlushSubnormals;
 use crate::sim::newton::{Fail, Point};
 use crate::sim::{Simulator, Stats, UnknownKind};
 
@@ -16,7 +17,7 @@ impl Simulator {
     /// gmin stepping, then source stepping. Switches and regions are then
     /// settled on the solution and it is solved again until they agree.
     pub fn op(&mut self) -> Result<(), SimError> {
-        let _fp = crate::fpenv::FlushSubnormals::new();
+        let _fp = FlushSubnormals::new();
         self.stats = Stats::default();
         self.time = 0.0;
         self.initial_guess();

@@ -5,6 +5,7 @@ use crate::component::{Component, InternalDecl, Load, Mode, Setup, TerminalDecl,
 use crate::domain::{Domain, Nature};
 use crate::error::{BuildError, ComponentError};
 use crate::integrate::StateId;
+use crate::matrix::Unknown;
 use crate::stamp::{through_source, AcrossConstraint, Conductance};
 
 const TWO: [TerminalDecl; 2] = [
@@ -64,12 +65,12 @@ impl Component for Resistor {
 pub struct CurrentSource {
     name: &'static str,
     i: f64,
-    ends: (crate::matrix::Unknown, crate::matrix::Unknown),
+    ends: (Unknown, Unknown),
 }
 
 impl CurrentSource {
     pub fn new(name: &'static str, i: f64) -> Self {
-        let g = crate::matrix::Unknown::GROUND;
+        let g = Unknown::GROUND;
         CurrentSource { name, i, ends: (g, g) }
     }
 }
