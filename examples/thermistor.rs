@@ -53,6 +53,7 @@ use rcfsim::core::Circuit;
 use rcfsim::lib::electrical::basic::Resistor;
 use rcfsim::lib::electrical::sources::VoltageSource;
 use rcfsim::lib::Registry;
+use rcfsim::ColumnByName;
 use std::process::ExitCode;
 
 /// Reference temperature of `R25` (25 °C), K.

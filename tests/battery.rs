@@ -8,6 +8,7 @@ use rcfsim::lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim::lib::thermal::{HeatCapacitor, TemperatureSource};
 use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
+use rcfsim::ColumnByName;
 use std::path::{Path, PathBuf};
 
 const TA: f64 = 298.15;
