@@ -7,12 +7,18 @@
 //! and `m` steps, so the operating point and the start-up factorisations
 //! cancel.
 //!
+//! `bus/1ms`: the flagship deck (`netlists/series_hybrid_bus.cir`, 1,141 s
+//! of CBD14) at a 1 ms step, the whole transient without output (results
+//! to a `NullSink`), each run on a freshly prepared simulator.
+//!
 //! Run: `cargo bench --bench step` (figures in docs/performance.md).
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
 use rcfsim::core::prelude::*;
 use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
+use rcfsim::lib::Registry;
+use rcfsim::run::{prepare, Overrides};
 use std::time::{Duration, Instant};
 
 const H: f64 = 1e-10;
@@ -155,5 +161,30 @@ fn bench_dense_vs_sparse(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_dense_vs_sparse, bench_circuits);
+fn bench_bus(c: &mut Criterion) {
+    let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/series_hybrid_bus.cir");
+    let registry = Registry::builtin();
+    let ov = Overrides {
+        step: Some(1e-3),
+        quiet: true,
+        ..Overrides::default()
+    };
+    let mut g = c.benchmark_group("bus");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(40));
+    g.warm_up_time(Duration::from_millis(100));
+    g.bench_function("1ms", |b| {
+        b.iter_batched(
+            || prepare(&deck, &ov, &registry).unwrap_or_else(|f| panic!("{}", f.message())),
+            |mut p| {
+                let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
+                p.sim.tran(&spec, &p.columns, &mut NullSink).unwrap()
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_dense_vs_sparse, bench_circuits, bench_bus);
 criterion_main!(benches);

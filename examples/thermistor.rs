@@ -88,7 +88,8 @@ pub struct ThermistorParams {
 const DESCRIPTOR: Descriptor = Descriptor {
     type_name: "ntc_thermistor",
     letter: None,
-    doc: "self-heating NTC thermistor: R(T) = r25·exp(b·(1/T − 1/298.15 K)), cth·dT/dt = v²/R − gth·(T − tamb)",
+    doc: "self-heating NTC thermistor: R(T) = r25·exp(b·(1/T − 1/298.15 K)), \
+          cth·dT/dt = v²/R − gth·(T − tamb)",
     // Two electrical pins.
     terminals: &[
         TerminalDecl::new("p", Domain::Electrical),

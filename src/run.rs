@@ -380,7 +380,8 @@ pub fn energy_report(sim: &rcfsim_core::Simulator) -> (String, serde_json::Value
     let d = l.stored - l.stored_start;
     let _ = writeln!(
         s,
-        "                    {:<14} {:<16} {:>12.4} {:>12.4} {:>12.4}\nclosure error: {:.3e} (supplied − dissipated − Δstored, relative)",
+        "                    {:<14} {:<16} {:>12.4} {:>12.4} {:>12.4}\n\
+         closure error: {:.3e} (supplied − dissipated − Δstored, relative)",
         "total",
         "",
         l.supplied / 1e3,

@@ -61,7 +61,8 @@ fn flagship_bus_fuel_economy_energy_balance_and_soc() {
     let (lo, hi) = soc.iter().fold((1.0f64, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
     let cycle = cycle_distance();
     println!(
-        "{km_per_l:.4} km/L ({:+.1} % against 1.91), {:.3} km of {:.3} km, fuel {fuel:.4} L, closure {closure:.2e}, SOC {lo:.4}..{hi:.4}",
+        "{km_per_l:.4} km/L ({:+.1} % against 1.91), {:.3} km of {:.3} km, fuel {fuel:.4} L, closure {closure:.2e}, \
+         SOC {lo:.4}..{hi:.4}",
         (km_per_l / 1.91 - 1.0) * 100.0,
         dist / 1e3,
         cycle / 1e3

@@ -4,6 +4,7 @@
 mod common;
 
 use common::*;
+use rcfsim::core::param::ParamValues;
 use rcfsim::core::prelude::*;
 use rcfsim::lib::engine::Engine;
 use rcfsim::lib::rotational::{Damper, Inertia, SpeedSource};
@@ -177,7 +178,6 @@ fn fuel_rate_and_cumulative_fuel_from_the_map() {
     }
     // The BSFC column describes the same map.
     let e = {
-        use rcfsim::core::param::ParamValues;
         let texts = vec![
             ("fuel_map", data("engine_map_FC_CI171.csv")),
             ("wot", data("engine_max_torque_FC_CI171.csv")),

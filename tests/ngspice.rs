@@ -196,7 +196,11 @@ fn every_spice_deck_matches_ngspice() {
                 }
             }
             let rel = worst.0 / range;
-            println!("{name:<24} {item:<12} range {range:.4e}  max |diff| {:.3e} = {rel:.2e} of range at t = {:.4e} ({compared} points)", worst.0, worst.1);
+            println!(
+                "{name:<24} {item:<12} range {range:.4e}  max |diff| {:.3e} = {rel:.2e} of range \
+                 at t = {:.4e} ({compared} points)",
+                worst.0, worst.1
+            );
             if compared + 2 < ours.time.len() {
                 failures.push(format!(
                     "{name} {item}: only {compared} of {} grid times compared",

@@ -76,7 +76,8 @@ impl Circuit {
                         return Err(self.loop_error(
                             ci,
                             &loop_members,
-                            "ideal across sources and inductors (a short circuit at the operating point; use UIC or add resistance)",
+                            "ideal across sources and inductors (a short circuit at the operating point; \
+                             use UIC or add resistance)",
                         ));
                     }
                 }

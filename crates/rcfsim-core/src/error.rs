@@ -61,7 +61,10 @@ pub enum BuildError {
         expected: String,
     },
     /// A node with no path to the reference node.
-    #[error("floating node '{node}': no path to the reference node 0 except through current sources or sensing inputs (connected to: {connections})")]
+    #[error(
+        "floating node '{node}': no path to the reference node 0 except through current sources or sensing \
+         inputs (connected to: {connections})"
+    )]
     FloatingNode {
         /// The node.
         node: String,
@@ -79,7 +82,11 @@ pub enum BuildError {
         candidates: String,
     },
     /// A cut-set of through sources and inductors under UIC.
-    #[error("node '{node}' is cut off from the reference by inductors and current sources only ({components}): with UIC their initial currents must satisfy KCL exactly; drop UIC or connect the node through another element")]
+    #[error(
+        "node '{node}' is cut off from the reference by inductors and current sources only ({components}): \
+         with UIC their initial currents must satisfy KCL exactly; drop UIC or connect the node through \
+         another element"
+    )]
     CutSet {
         /// A node of the cut-off group.
         node: String,

@@ -212,7 +212,8 @@ impl FromParams for Driver {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "driver",
         letter: None,
-        doc: "automatic driver: PI on the speed error plus the road-load feed-forward of the reference; traction and brake wheel torques; integrator reset at standstill; grade input with grade_in=1",
+        doc: "automatic driver: PI on the speed error plus the road-load feed-forward of the reference; traction and \
+              brake wheel torques; integrator reset at standstill; grade input with grade_in=1",
         terminals: &TERMS,
         internals: &STATES,
         params: &PARAMS,

@@ -176,7 +176,8 @@ impl FromParams for Ems {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "ems",
         letter: None,
-        doc: "series-hybrid energy management: engine speed and torque references from the traction power and the SOC (power follower or thermostat)",
+        doc: "series-hybrid energy management: engine speed and torque references from the traction power and the \
+              SOC (power follower or thermostat)",
         terminals: &TERMS,
         internals: &[],
         params: &PARAMS,

@@ -246,7 +246,8 @@ impl FromParams for Engine {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "engine",
         letter: None,
-        doc: "map-based combustion engine: torque command through a first-order lag within the WOT and closed-throttle curves; fuel from a map; cumulative litres",
+        doc: "map-based combustion engine: torque command through a first-order lag within the WOT and \
+              closed-throttle curves; fuel from a map; cumulative litres",
         terminals: &[
             TerminalDecl::new("shaft", Domain::Rotational),
             TerminalDecl::new("cmd", Domain::Signal),

@@ -261,7 +261,8 @@ macro_rules! domain_element {
         }
     };
     // A conductance between two nodes.
-    (conductor $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal [$aliases:expr] $unit:literal $pdoc:literal,
+    (conductor $T:ident, $tname:literal, $doc:literal, $terms:expr,
+     param $p:literal [$aliases:expr] $unit:literal $pdoc:literal,
      energy $energy:literal, quantities $q:expr) => {
         $crate::domain_element!(@common $T, $crate::generic::ConductorCore, $tname, $doc, $terms, [], [
             rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::ParamDefault::Required, $pdoc)
@@ -271,8 +272,12 @@ macro_rules! domain_element {
         impl $T {
             /// An element of the given coefficient.
             pub fn new(name: &str, value: f64) -> Result<Self, rcfsim_core::error::BuildError> {
-                use rcfsim_core::component::FromParams;
-                let g = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, value)?;
+                let g = rcfsim_core::param::check_param(
+                    <Self as rcfsim_core::component::FromParams>::DESCRIPTOR.params,
+                    name,
+                    $p,
+                    value,
+                )?;
                 Ok($T {
                     name: name.into(),
                     core: $crate::generic::ConductorCore { g },
@@ -323,7 +328,8 @@ macro_rules! domain_element {
     };
     // A storage from one node to the reference.
     (storage $T:ident, $tname:literal, $doc:literal, $terms:expr, param $p:literal $unit:literal $pdoc:literal,
-     ic $icunit:literal $icdoc:literal, state $state:literal $abstol:expr, energy $is_energy:literal, quantities $q:expr) => {
+     ic $icunit:literal $icdoc:literal, state $state:literal $abstol:expr,
+     energy $is_energy:literal, quantities $q:expr) => {
         $crate::domain_element!(@common $T, $crate::generic::StorageCore, $tname, $doc, $terms, [], [
             rcfsim_core::param::ParamSpec::new($p, $unit, rcfsim_core::param::ParamDefault::Required, $pdoc)
                 .constraint(rcfsim_core::param::Constraint::Positive),
@@ -332,9 +338,18 @@ macro_rules! domain_element {
         impl $T {
             /// An element of capacity `value` and optional initial value.
             pub fn new(name: &str, value: f64, ic: Option<f64>) -> Result<Self, rcfsim_core::error::BuildError> {
-                use rcfsim_core::component::FromParams;
-                let c = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, value)?;
-                let ic = rcfsim_core::param::check_opt(Self::DESCRIPTOR.params, name, "ic", ic)?;
+                let c = rcfsim_core::param::check_param(
+                    <Self as rcfsim_core::component::FromParams>::DESCRIPTOR.params,
+                    name,
+                    $p,
+                    value,
+                )?;
+                let ic = rcfsim_core::param::check_opt(
+                    <Self as rcfsim_core::component::FromParams>::DESCRIPTOR.params,
+                    name,
+                    "ic",
+                    ic,
+                )?;
                 Ok($T {
                     name: name.into(),
                     core: $crate::generic::StorageCore { c, ic },
@@ -397,7 +412,8 @@ macro_rules! domain_element {
         }
     };
     // A compliance (spring) between two nodes.
-    (compliance $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, param $p:literal $unit:literal $pdoc:literal,
+    (compliance $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr,
+     param $p:literal $unit:literal $pdoc:literal,
      ic $icunit:literal $icdoc:literal, abstol $abstol:expr, quantities $q:expr) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
@@ -431,9 +447,18 @@ macro_rules! domain_element {
         impl $T {
             /// A spring of stiffness `k` and optional initial through value.
             pub fn new(name: &str, k: f64, ic: Option<f64>) -> Result<Self, rcfsim_core::error::BuildError> {
-                use rcfsim_core::component::FromParams;
-                let k = rcfsim_core::param::check_param(Self::DESCRIPTOR.params, name, $p, k)?;
-                let ic = rcfsim_core::param::check_opt(Self::DESCRIPTOR.params, name, "ic", ic)?;
+                let k = rcfsim_core::param::check_param(
+                    <Self as rcfsim_core::component::FromParams>::DESCRIPTOR.params,
+                    name,
+                    $p,
+                    k,
+                )?;
+                let ic = rcfsim_core::param::check_opt(
+                    <Self as rcfsim_core::component::FromParams>::DESCRIPTOR.params,
+                    name,
+                    "ic",
+                    ic,
+                )?;
                 Ok($T {
                     name: name.into(),
                     k,
@@ -488,7 +513,8 @@ macro_rules! domain_element {
         }
     };
     // An ideal through source (constant).
-    (through_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
+    (through_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $unit:literal,
+     energy $energy:literal, quantities $q:expr) => {
         $crate::domain_element!(@common $T, $crate::generic::ThroughSourceCore, $tname, $doc, $terms, [], [
             rcfsim_core::param::ParamSpec::new(
                 "value",
@@ -554,7 +580,8 @@ macro_rules! domain_element {
         }
     };
     // An ideal across source (constant).
-    (across_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, $unit:literal, energy $energy:literal, quantities $q:expr) => {
+    (across_source $T:ident, $tname:literal, $doc:literal, $terms:expr, $internal:expr, $unit:literal,
+     energy $energy:literal, quantities $q:expr) => {
         $crate::domain_element!(@common $T, $crate::generic::AcrossSourceCore, $tname, $doc, $terms, $internal, [
             rcfsim_core::param::ParamSpec::new(
                 "value",

@@ -54,7 +54,10 @@ pub enum RegistryError {
         letter: char,
     },
     /// A conditional terminal names a flag the parameter table lacks.
-    #[error("'{type_name}': conditional terminal '{terminal}' is switched by '{flag}', which is not a flag parameter of the type")]
+    #[error(
+        "'{type_name}': conditional terminal '{terminal}' is switched by '{flag}', which is not a flag parameter \
+         of the type"
+    )]
     MissingFlag {
         /// The type.
         type_name: &'static str,

@@ -70,10 +70,15 @@ domain_element!(conductor Damper, "damper", "rotational damper: τ = d·(ω_a �
 domain_element!(storage Inertia, "inertia", "rotational inertia against the ground frame: τ = J·dω/dt", ONE,
     param "j" "kg*m^2" "moment of inertia", ic "rad/s" "initial speed (with UIC)",
     state "angular momentum" 1e-9, energy true, quantities Q_INERTIA);
-domain_element!(compliance Spring, "spring", "torsional spring: dτ/dt = c·(ω_a − ω_b); internal unknown: its torque", TWO, TORQUE,
+domain_element!(compliance Spring, "spring",
+    "torsional spring: dτ/dt = c·(ω_a − ω_b); internal unknown: its torque", TWO, TORQUE,
     param "c" "N*m/rad" "torsional stiffness", ic "N*m" "initial torque (with UIC)", abstol 1e-12, quantities Q_TWO);
-domain_element!(through_source TorqueSource, "torque_source", "ideal torque source: the torque leaves flange_a's node and enters flange_b's", TWO, "N*m", energy true, quantities Q_TWO);
-domain_element!(across_source SpeedSource, "speed_source", "ideal speed source: ω_a − ω_b = value; internal unknown: its torque", TWO, TORQUE, "rad/s", energy true, quantities Q_TWO);
+domain_element!(through_source TorqueSource, "torque_source",
+    "ideal torque source: the torque leaves flange_a's node and enters flange_b's", TWO, "N*m",
+    energy true, quantities Q_TWO);
+domain_element!(across_source SpeedSource, "speed_source",
+    "ideal speed source: ω_a − ω_b = value; internal unknown: its torque", TWO, TORQUE, "rad/s",
+    energy true, quantities Q_TWO);
 
 // ---------------------------------------------------------------------------
 // Gear

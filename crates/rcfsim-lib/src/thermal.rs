@@ -68,5 +68,9 @@ domain_element!(conductor Convection, "convection", "convection: Q̇ = h·A·(T_
 domain_element!(storage HeatCapacitor, "heat_capacitor", "heat capacitor: Q̇ = C·dT/dt", ONE,
     param "c" "J/K" "heat capacity", ic "K" "initial temperature (with UIC)",
     state "heat" 1e-9, energy false, quantities Q_CAP);
-domain_element!(through_source HeatFlowSource, "heat_flow_source", "ideal heat-flow source: the heat flow leaves port_a's node and enters port_b's", TWO, "W", energy false, quantities Q_TWO);
-domain_element!(across_source TemperatureSource, "temperature_source", "ideal temperature source: T_a − T_b = value; internal unknown: its heat flow", TWO, HEAT_FLOW, "K", energy false, quantities Q_TWO);
+domain_element!(through_source HeatFlowSource, "heat_flow_source",
+    "ideal heat-flow source: the heat flow leaves port_a's node and enters port_b's", TWO, "W",
+    energy false, quantities Q_TWO);
+domain_element!(across_source TemperatureSource, "temperature_source",
+    "ideal temperature source: T_a − T_b = value; internal unknown: its heat flow", TWO, HEAT_FLOW, "K",
+    energy false, quantities Q_TWO);

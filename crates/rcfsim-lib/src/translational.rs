@@ -59,7 +59,12 @@ domain_element!(conductor TDamper, "tdamper", "translational damper: F = d·(v_a
 domain_element!(storage Mass, "mass", "mass against the ground frame: F = m·dv/dt", ONE,
     param "m" "kg" "mass", ic "m/s" "initial speed (with UIC)",
     state "momentum" 1e-9, energy true, quantities Q_MASS);
-domain_element!(compliance TSpring, "tspring", "translational spring: dF/dt = k·(v_a − v_b); internal unknown: its force", TWO, FORCE,
+domain_element!(compliance TSpring, "tspring",
+    "translational spring: dF/dt = k·(v_a − v_b); internal unknown: its force", TWO, FORCE,
     param "k" "N/m" "stiffness", ic "N" "initial force (with UIC)", abstol 1e-12, quantities Q_TWO);
-domain_element!(through_source ForceSource, "force_source", "ideal force source: the force leaves flange_a's node and enters flange_b's", TWO, "N", energy true, quantities Q_TWO);
-domain_element!(across_source VelocitySource, "velocity_source", "ideal speed source: v_a − v_b = value; internal unknown: its force", TWO, FORCE, "m/s", energy true, quantities Q_TWO);
+domain_element!(through_source ForceSource, "force_source",
+    "ideal force source: the force leaves flange_a's node and enters flange_b's", TWO, "N",
+    energy true, quantities Q_TWO);
+domain_element!(across_source VelocitySource, "velocity_source",
+    "ideal speed source: v_a − v_b = value; internal unknown: its force", TWO, FORCE, "m/s",
+    energy true, quantities Q_TWO);

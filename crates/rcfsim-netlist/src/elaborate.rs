@@ -604,26 +604,44 @@ impl<'d> Elab<'d> {
                     given.push((main.to_string(), self.eval(v, scope, main)?));
                 }
                 if pos.len() > 3 {
-                    return Err(at(pos[3].span, format!("unexpected '{}': expected key=value after the value", pos[3].text)));
+                    return Err(at(
+                        pos[3].span,
+                        format!("unexpected '{}': expected key=value after the value", pos[3].text),
+                    ));
                 }
                 given.extend(self.pairs(&rest, scope, &el.name)?);
                 let p = self.resolve(info, &name, &given, el.span)?;
                 let span = el.span;
                 match letter {
-                    'R' => self.add(Resistor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
-                    'C' => self.add(Capacitor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
-                    _ => self.add(Inductor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?, &n, span),
+                    'R' => self.add(
+                        Resistor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
+                        &n,
+                        span,
+                    ),
+                    'C' => self.add(
+                        Capacitor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
+                        &n,
+                        span,
+                    ),
+                    _ => self.add(
+                        Inductor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
+                        &n,
+                        span,
+                    ),
                 }
             }
             'K' => {
                 need(3, "two inductor names and a coupling coefficient (K1 L1 L2 0.99)")?;
                 let k = self.eval(pos[2], scope, "coupling coefficient")?;
                 let l1 = self.scoped(prefix, &pos[0].text);
-                                let l2 = self.scoped(prefix, &pos[1].text);
+                let l2 = self.scoped(prefix, &pos[1].text);
                 if l1.eq_ignore_ascii_case(&l2) {
                     return Err(at(
                         pos[1].span,
-                        format!("'{}' couples inductor '{}' with itself: expected two inductors", el.name, pos[0].text),
+                        format!(
+                            "'{}' couples inductor '{}' with itself: expected two inductors",
+                            el.name, pos[0].text
+                        ),
                     ));
                 }
                 let c = Coupling::new(&name, &l1, &l2, k).map_err(|e| at(pos[2].span, e.to_string()))?;
@@ -638,14 +656,24 @@ impl<'d> Elab<'d> {
                 let wave = self.source_waveform(el, &pos[2..], &rest, scope)?;
                 let span = el.span;
                 if letter == 'V' {
-                    self.add(VoltageSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?, &n, span)
+                    self.add(
+                        VoltageSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
+                        &n,
+                        span,
+                    )
                 } else {
-                    self.add(CurrentSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?, &n, span)
+                    self.add(
+                        CurrentSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
+                        &n,
+                        span,
+                    )
                 }
             }
             'E' | 'G' => {
                 need(5, "four nodes and a gain (E1 p n cp cn gain)")?;
-                let n: Vec<String> = (0..4).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                let n: Vec<String> = (0..4)
+                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
+                    .collect();
                 let g = self.eval(pos[4], scope, "gain")?;
                 if letter == 'E' {
                     self.add(Vcvs::new(&name, g), &n, el.span)
@@ -654,8 +682,13 @@ impl<'d> Elab<'d> {
                 }
             }
             'F' | 'H' => {
-                need(4, "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)")?;
-                let n: Vec<String> = (0..2).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                need(
+                    4,
+                    "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)",
+                )?;
+                let n: Vec<String> = (0..2)
+                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
+                    .collect();
                 let ctl = self.scoped(prefix, &pos[2].text);
                 let g = self.eval(pos[3], scope, "gain")?;
                 if letter == 'F' {
@@ -671,20 +704,34 @@ impl<'d> Elab<'d> {
                     self.node(&pos[1].text, pos[1].span, prefix, nodes),
                 ];
                 let model = self.model(pos[2], "d")?;
-                let given = self.model_params(model, Diode::DESCRIPTOR, scope, &["cjo", "cj0", "tt", "bv", "ibv", "vj", "m", "eg", "xti", "kf", "af", "fc", "level"])?;
+                let given = self.model_params(
+                    model,
+                    Diode::DESCRIPTOR,
+                    scope,
+                    &[
+                        "cjo", "cj0", "tt", "bv", "ibv", "vj", "m", "eg", "xti", "kf", "af", "fc", "level",
+                    ],
+                )?;
                 let p = self.resolve(Diode::DESCRIPTOR, &name, &given, model.span)?;
                 let d = Diode::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
                 self.add(d, &n, el.span)
             }
             'S' => {
                 need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
-                let n: Vec<String> = (0..4).map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes)).collect();
+                let n: Vec<String> = (0..4)
+                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
+                    .collect();
                 let model = self.model(pos[4], "sw")?;
                 let mut given = self.model_params(model, Switch::DESCRIPTOR, scope, &[])?;
                 match pos.get(5).map(|v| v.lower()) {
                     Some(w) if w == "on" => given.push(("on".into(), 1.0)),
                     Some(w) if w == "off" => given.push(("on".into(), 0.0)),
-                    Some(_) => return Err(at(pos[5].span, format!("unexpected '{}': expected ON or OFF", pos[5].text))),
+                    Some(_) => {
+                        return Err(at(
+                            pos[5].span,
+                            format!("unexpected '{}': expected ON or OFF", pos[5].text),
+                        ))
+                    }
                     None => {}
                 }
                 let p = self.resolve(Switch::DESCRIPTOR, &name, &given, model.span)?;
@@ -696,7 +743,8 @@ impl<'d> Elab<'d> {
             other => Err(at(
                 el.span,
                 format!(
-                    "unsupported element '{}': '{other}' is a {} in SPICE, which rcfsim does not model (supported: R C L K V I E G F H D S X, and A for rcfsim's components)",
+                    "unsupported element '{}': '{other}' is a {} in SPICE, which rcfsim does not model \
+                     (supported: R C L K V I E G F H D S X, and A for rcfsim's components)",
                     el.name,
                     letter_name(other)
                 ),
@@ -1160,9 +1208,12 @@ impl<'d> Elab<'d> {
             return Err(at(
                 pos.last().map_or(el.span, |v| v.span),
                 format!(
-                    "'{}': no component type among its words{}; expected Aname node… TYPE key=value… (see `rcfsim components`)",
+                    "'{}': no component type among its words{}; expected Aname node… TYPE key=value… \
+                     (see `rcfsim components`)",
                     el.name,
-                    suggest(last, names).map(|s| format!("; did you mean '{s}'?")).unwrap_or_default()
+                    suggest(last, names)
+                        .map(|s| format!("; did you mean '{s}'?"))
+                        .unwrap_or_default()
                 ),
             ));
         };

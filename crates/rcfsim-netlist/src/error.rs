@@ -143,7 +143,10 @@ pub enum ParseError {
         open_line: usize,
     },
     /// A directive that only makes sense at the top level of the deck.
-    #[error(".{directive} is not allowed inside .subckt {subckt} (opened at line {open_line}): is its .ends missing? expected .{directive} outside the subcircuit")]
+    #[error(
+        ".{directive} is not allowed inside .subckt {subckt} (opened at line {open_line}): is its .ends missing? \
+         expected .{directive} outside the subcircuit"
+    )]
     NotInSubckt {
         /// The directive.
         span: Span,

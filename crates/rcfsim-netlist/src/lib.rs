@@ -1,8 +1,14 @@
-//! # rcfsim-netlist: the syntax layer of the netlist language
+//! # rcfsim-netlist: the netlist language
 //!
-//! Turns deck text into a syntax tree, without knowing what the elements
-//! mean: that is the elaborator's job (turning [`Element`]s into circuit
-//! components), done elsewhere. The stages:
+//! Deck text to a runnable circuit, in two layers. The **syntax layer**
+//! turns text into a syntax tree without knowing what the elements mean;
+//! the **elaborator** ([`elaborate`]) gives them their meaning: SPICE's own
+//! letters built from the component library (`rcfsim-lib`, a dependency of
+//! this crate), every other line an `A` element of a type found in a
+//! [`Registry`](rcfsim_lib::Registry) it is given, subcircuits flattened,
+//! analyses, options, `.print` and `.ic` read. [`names`] resolves output
+//! names (`v(a,b)`, `i(x)`, `x.q`) through the simulator's structured
+//! lookups. The syntax layer's stages:
 //!
 //! 1. [`source`]: files ([`SourceFile`]) in a [`SourceMap`], positions as
 //!    [`Span`]s (file, 1-based line and column).
@@ -11,7 +17,7 @@
 //! 3. [`parser`]: logical lines into a [`Deck`] of [`Statement`]s
 //!    (directives read into their own structs, element lines kept as
 //!    tokens), with `.subckt` nesting and `.include` resolution.
-//! 4. [`args`], [`expr`], [`scope`]: helpers for the elaborator: token
+//! 4. [`args`], [`expr`], [`scope`]: what the elaborator reads with: token
 //!    lists classified into positional values, `key=value` pairs and
 //!    `NAME(…)` groups ([`ArgList`]); expressions ([`Expr`]) evaluated in a
 //!    chain of parameter scopes ([`Scope`]).

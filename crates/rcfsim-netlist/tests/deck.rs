@@ -341,7 +341,8 @@ fn subckt_errors() {
     let e = err("t\n.subckt a 1 2\n.tran 1u 1m\n.ends\n");
     assert_eq!(
         e.to_string(),
-        ".tran is not allowed inside .subckt a (opened at line 2): is its .ends missing? expected .tran outside the subcircuit"
+        ".tran is not allowed inside .subckt a (opened at line 2): is its .ends missing? \
+         expected .tran outside the subcircuit"
     );
     assert!(err("t\n.subckt\n").to_string().contains("a subcircuit name"));
     assert!(err("t\n.subckt s a (b)\n.ends\n")

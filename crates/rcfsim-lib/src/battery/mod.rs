@@ -151,7 +151,8 @@ impl FromParams for Battery {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "battery",
         letter: None,
-        doc: "battery (thesis ch. 5): OCV and Rc/Rd from SOC/temperature tables (or Shepherd, Unnewehr), RC branch, Peukert coulomb counting, thermal model with cooler, ns × np cells",
+        doc: "battery (thesis ch. 5): OCV and Rc/Rd from SOC/temperature tables (or Shepherd, Unnewehr), RC branch, \
+              Peukert coulomb counting, thermal model with cooler, ns × np cells",
         terminals: &[
             TerminalDecl::new("p", Domain::Electrical),
             TerminalDecl::new("n", Domain::Electrical),

@@ -42,7 +42,8 @@ static D_PARAMS: [ParamSpec; 7] = [
 /// The internal anode node of a diode with series resistance.
 static INNER_ANODE: [InternalDecl; 1] = [InternalDecl::new("a", Nature::across(Domain::Electrical))];
 
-const DOC: &str = "diode, anode p, cathode n: Shockley i = IS·(exp(v/(N·Vt)) − 1) with RS, or ideal piecewise linear";
+const DOC: &str = "diode, anode p, cathode n: Shockley i = IS·(exp(v/(N·Vt)) − 1) with RS, \
+                   or ideal piecewise linear";
 
 #[derive(Debug, Clone, Copy)]
 enum Model {

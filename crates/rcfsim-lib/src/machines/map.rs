@@ -42,10 +42,20 @@ static PARAMS: [ParamSpec; 11] = [
         "efficiency map CSV (speed, torque, efficiency), e.g. an ADVISOR motor map",
     )
     .constraint(Constraint::File),
-    ParamSpec::new("x", "column", ParamDefault::Unset, "map speed column (default speed_rad_s)")
-        .constraint(Constraint::Text),
-    ParamSpec::new("y", "column", ParamDefault::Unset, "map torque column (default torque_nm)")
-        .constraint(Constraint::Text),
+    ParamSpec::new(
+        "x",
+        "column",
+        ParamDefault::Unset,
+        "map speed column (default speed_rad_s)",
+    )
+    .constraint(Constraint::Text),
+    ParamSpec::new(
+        "y",
+        "column",
+        ParamDefault::Unset,
+        "map torque column (default torque_nm)",
+    )
+    .constraint(Constraint::Text),
     ParamSpec::new(
         "z",
         "column",
@@ -78,7 +88,8 @@ static PARAMS: [ParamSpec; 11] = [
         "map_sign",
         "1",
         ParamDefault::Value(1.0),
-        "1: the map's torque is the torque delivered (a motor map); -1: the torque absorbed (a generator map such as GC_PM63)",
+        "1: the map's torque is the torque delivered (a motor map); \
+         -1: the torque absorbed (a generator map such as GC_PM63)",
     )
     .constraint(Constraint::Range(-1.0, 1.0)),
 ];
@@ -130,7 +141,8 @@ impl FromParams for MapMachine {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "map_machine",
         letter: None,
-        doc: "efficiency-map machine: torque from a signal within the torque/power limits; losses from a map or a constant η; power from the DC bus",
+        doc: "efficiency-map machine: torque from a signal within the torque/power limits; losses from a map or a \
+              constant η; power from the DC bus",
         terminals: &[
             TerminalDecl::new("p", Domain::Electrical),
             TerminalDecl::new("n", Domain::Electrical),

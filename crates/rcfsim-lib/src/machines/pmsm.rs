@@ -32,13 +32,13 @@ static PARAMS: [ParamSpec; 11] = [
         .constraint(Constraint::NonNegative),
     ParamSpec::new("pp", "1", ParamDefault::Required, "pole pairs").constraint(Constraint::Positive),
     ParamSpec::new("j", "kg*m^2", ParamDefault::Required, "rotor inertia").constraint(Constraint::Positive),
-    ParamSpec::new("b", "N*m*s/rad", ParamDefault::Value(0.0), "viscous friction")
-        .constraint(Constraint::NonNegative),
+    ParamSpec::new("b", "N*m*s/rad", ParamDefault::Value(0.0), "viscous friction").constraint(Constraint::NonNegative),
     ParamSpec::new(
         "vlimit",
         "1",
         ParamDefault::Value(1.0),
-        "1: the inverter limits |v_dq| to v_dc/√3 (space-vector modulation's linear range), scaling the command; 0: no limit",
+        "1: the inverter limits |v_dq| to v_dc/√3 (space-vector modulation's linear range), scaling the command; \
+         0: no limit",
     )
     .constraint(Constraint::Range(0.0, 1.0)),
     ParamSpec::new(
@@ -147,7 +147,8 @@ impl FromParams for Pmsm {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "pmsm",
         letter: None,
-        doc: "PMSM dq model (Rs, Ld, Lq, ψ, pole pairs, J, B) fed by an averaged inverter that balances DC-side power; dq voltage commands in, dq currents out",
+        doc: "PMSM dq model (Rs, Ld, Lq, ψ, pole pairs, J, B) fed by an averaged inverter that balances DC-side \
+              power; dq voltage commands in, dq currents out",
         terminals: &TERMS,
         internals: &[
             InternalDecl::new("id", Nature::through(Domain::Electrical)),

@@ -62,7 +62,8 @@ const PI_Q: [QuantityDecl; 2] = [
     QuantityDecl::new("x", "1", "the integral part"),
 ];
 const ANTI_WINDUP_DOC: &str =
-    "anti-windup: 0 clamps (the integral stops on a limit); kt > 0 resets it by back-calculation, dx/dt = ki·e + kt·(y − v)";
+    "anti-windup: 0 clamps (the integral stops on a limit); kt > 0 resets it by back-calculation, \
+     dx/dt = ki·e + kt·(y − v)";
 const KP: ParamSpec = ParamSpec::new("kp", "1", ParamDefault::Required, "proportional gain");
 const KI: ParamSpec = ParamSpec::new("ki", "1/s", ParamDefault::Required, "integral gain");
 const MIN: ParamSpec = ParamSpec::new("min", "1", ParamDefault::Value(f64::NEG_INFINITY), "lower output limit");
@@ -384,7 +385,8 @@ impl FromParams for Pid {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "pid",
         letter: None,
-        doc: "PID controller y = kp·e + ki·∫e + kd·s/(1+tf·s)·e within [min, max]; anti-windup by clamping or back-calculation (kt)",
+        doc: "PID controller y = kp·e + ki·∫e + kd·s/(1+tf·s)·e within [min, max]; anti-windup by clamping or \
+              back-calculation (kt)",
         terminals: &T_PI,
         internals: &PID_STATE,
         params: &[

@@ -67,7 +67,9 @@ pub struct Transducer {
 /// descriptor handed to [`Transducer::new`] is found by identity, never by
 /// name), its `Transducer::NAME` const, and the family table.
 macro_rules! family {
-    ($($konst:ident, $kind:ident, $tname:literal, $doc:literal, [$($term:literal: $dom:ident),*], $internal:expr;)*) => {
+    (
+        $($konst:ident, $kind:ident, $tname:literal, $doc:literal, [$($term:literal: $dom:ident),*], $internal:expr;)*
+    ) => {
         $(
             static $konst: Descriptor = Descriptor {
                 type_name: $tname,
@@ -95,21 +97,39 @@ family! {
     SPEED_SENSOR, AcrossSensor, "speed_sensor", "signal y = ω(a)", ["a": Rotational, "y": Signal], &[];
     VELOCITY_SENSOR, AcrossSensor, "velocity_sensor", "signal y = v(a)", ["a": Translational, "y": Signal], &[];
     TEMPERATURE_SENSOR, AcrossSensor, "temperature_sensor", "signal y = T(a)", ["a": Thermal, "y": Signal], &[];
-    CURRENT_SENSOR, ThroughSensor, "current_sensor", "in line from a to b: signal y = the current from a to b", ["a": Electrical, "b": Electrical, "y": Signal], &I_E;
-    TORQUE_SENSOR, ThroughSensor, "torque_sensor", "in line from a to b: signal y = the torque from a to b", ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
-    FORCE_SENSOR, ThroughSensor, "force_sensor", "in line from a to b: signal y = the force from a to b", ["a": Translational, "b": Translational, "y": Signal], &I_T;
-    HEAT_FLOW_SENSOR, ThroughSensor, "heat_flow_sensor", "in line from a to b: signal y = the heat flow from a to b", ["a": Thermal, "b": Thermal, "y": Signal], &I_H;
-    CURRENT_ACTUATOR, ThroughActuator, "current_actuator", "current k·u from a through it to b", ["u": Signal, "a": Electrical, "b": Electrical], &[];
-    TORQUE_ACTUATOR, ThroughActuator, "torque_actuator", "torque k·u leaving a's node, entering b's", ["u": Signal, "a": Rotational, "b": Rotational], &[];
-    FORCE_ACTUATOR, ThroughActuator, "force_actuator", "force k·u leaving a's node, entering b's", ["u": Signal, "a": Translational, "b": Translational], &[];
-    HEAT_FLOW_ACTUATOR, ThroughActuator, "heat_flow_actuator", "heat flow k·u leaving a's node, entering b's", ["u": Signal, "a": Thermal, "b": Thermal], &[];
-    VOLTAGE_ACTUATOR, AcrossActuator, "voltage_actuator", "v(a) − v(b) = k·u", ["u": Signal, "a": Electrical, "b": Electrical], &I_E;
-    SPEED_ACTUATOR, AcrossActuator, "speed_actuator", "ω(a) − ω(b) = k·u", ["u": Signal, "a": Rotational, "b": Rotational], &I_R;
-    VELOCITY_ACTUATOR, AcrossActuator, "velocity_actuator", "v(a) − v(b) = k·u", ["u": Signal, "a": Translational, "b": Translational], &I_T;
-    TEMPERATURE_ACTUATOR, AcrossActuator, "temperature_actuator", "T(a) − T(b) = k·u", ["u": Signal, "a": Thermal, "b": Thermal], &I_H;
-    POWER_SENSOR, PowerSensor, "power_sensor", "in line from a to b: signal y = the current from a to b times v(pv) − v(nv)", ["a": Electrical, "b": Electrical, "pv": Electrical, "nv": Electrical, "y": Signal], &I_E;
-    SHAFT_POWER_SENSOR, PowerSensor, "shaft_power_sensor", "in line from a to b: signal y = the torque from a to b times ω(a)", ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
-    TRANSLATIONAL_POWER_SENSOR, PowerSensor, "translational_power_sensor", "in line from a to b: signal y = the force from a to b times v(a)", ["a": Translational, "b": Translational, "y": Signal], &I_T;
+    CURRENT_SENSOR, ThroughSensor, "current_sensor", "in line from a to b: signal y = the current from a to b",
+        ["a": Electrical, "b": Electrical, "y": Signal], &I_E;
+    TORQUE_SENSOR, ThroughSensor, "torque_sensor", "in line from a to b: signal y = the torque from a to b",
+        ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
+    FORCE_SENSOR, ThroughSensor, "force_sensor", "in line from a to b: signal y = the force from a to b",
+        ["a": Translational, "b": Translational, "y": Signal], &I_T;
+    HEAT_FLOW_SENSOR, ThroughSensor, "heat_flow_sensor", "in line from a to b: signal y = the heat flow from a to b",
+        ["a": Thermal, "b": Thermal, "y": Signal], &I_H;
+    CURRENT_ACTUATOR, ThroughActuator, "current_actuator", "current k·u from a through it to b",
+        ["u": Signal, "a": Electrical, "b": Electrical], &[];
+    TORQUE_ACTUATOR, ThroughActuator, "torque_actuator", "torque k·u leaving a's node, entering b's",
+        ["u": Signal, "a": Rotational, "b": Rotational], &[];
+    FORCE_ACTUATOR, ThroughActuator, "force_actuator", "force k·u leaving a's node, entering b's",
+        ["u": Signal, "a": Translational, "b": Translational], &[];
+    HEAT_FLOW_ACTUATOR, ThroughActuator, "heat_flow_actuator", "heat flow k·u leaving a's node, entering b's",
+        ["u": Signal, "a": Thermal, "b": Thermal], &[];
+    VOLTAGE_ACTUATOR, AcrossActuator, "voltage_actuator", "v(a) − v(b) = k·u",
+        ["u": Signal, "a": Electrical, "b": Electrical], &I_E;
+    SPEED_ACTUATOR, AcrossActuator, "speed_actuator", "ω(a) − ω(b) = k·u",
+        ["u": Signal, "a": Rotational, "b": Rotational], &I_R;
+    VELOCITY_ACTUATOR, AcrossActuator, "velocity_actuator", "v(a) − v(b) = k·u",
+        ["u": Signal, "a": Translational, "b": Translational], &I_T;
+    TEMPERATURE_ACTUATOR, AcrossActuator, "temperature_actuator", "T(a) − T(b) = k·u",
+        ["u": Signal, "a": Thermal, "b": Thermal], &I_H;
+    POWER_SENSOR, PowerSensor, "power_sensor",
+        "in line from a to b: signal y = the current from a to b times v(pv) − v(nv)",
+        ["a": Electrical, "b": Electrical, "pv": Electrical, "nv": Electrical, "y": Signal], &I_E;
+    SHAFT_POWER_SENSOR, PowerSensor, "shaft_power_sensor",
+        "in line from a to b: signal y = the torque from a to b times ω(a)",
+        ["a": Rotational, "b": Rotational, "y": Signal], &I_R;
+    TRANSLATIONAL_POWER_SENSOR, PowerSensor, "translational_power_sensor",
+        "in line from a to b: signal y = the force from a to b times v(a)",
+        ["a": Translational, "b": Translational, "y": Signal], &I_T;
 }
 
 /// The wiring of a [`Transducer`], by kind.

@@ -261,9 +261,9 @@ impl FromParams for VehicleBody {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "vehicle_body",
         letter: None,
-        doc: "vehicle body, eq. 4-7: M·dv/dt = F_t − F_aero − F_roll − F_grade; conditional signal inputs grade (rad, \
-              grade_in=1) and head wind (m/s, wind_in=1); axle loads with load transfer (4-13), traction limits \
-              (4-16, 4-17)",
+        doc: "vehicle body, eq. 4-7: M·dv/dt = F_t − F_aero − F_roll − F_grade; conditional signal inputs \
+              grade (rad, grade_in=1) and head wind (m/s, wind_in=1); axle loads with load transfer (4-13), traction \
+              limits (4-16, 4-17)",
         terminals: &BODY_T,
         internals: &[],
         params: &BODY_P,

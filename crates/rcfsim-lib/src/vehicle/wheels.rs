@@ -221,8 +221,8 @@ impl FromParams for SlipWheel {
     const DESCRIPTOR: &'static Descriptor = &Descriptor {
         type_name: "slip_wheel",
         letter: None,
-        doc: "wheel and tyre: J·dω/dt = τ − b·ω − r·F_x (4-12), F_x = μ(s)·F_z by the magic formula (4-15), road \
-              presets dry|wet|snow|ice (table 4-3), slip regularised by a speed floor v_min",
+        doc: "wheel and tyre: J·dω/dt = τ − b·ω − r·F_x (4-12), F_x = μ(s)·F_z by the magic formula \
+              (4-15), road presets dry|wet|snow|ice (table 4-3), slip regularised by a speed floor v_min",
         terminals: &WHEEL_T,
         internals: &[],
         params: &WHEEL_P,

@@ -161,7 +161,8 @@ static BOOST_DESCRIPTOR: Descriptor = Descriptor {
 static BIDIRECTIONAL_DESCRIPTOR: Descriptor = Descriptor {
     type_name: "bidirectional",
     letter: None,
-    doc: "averaged bidirectional half-bridge DC/DC: v_lo = d·v_hi in steady state, current either way; inductor on the low side",
+    doc: "averaged bidirectional half-bridge DC/DC: v_lo = d·v_hi in steady state, current either way; \
+          inductor on the low side",
     terminals: &AVG_BIDIR_TERMS,
     internals: &INDUCTOR_CURRENT,
     params: &AVG_PARAMS,
