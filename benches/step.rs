@@ -7,7 +7,7 @@
 //! and `m` steps, so the operating point and the start-up factorisations
 //! cancel.
 //!
-//! `bus/1ms`: the flagship deck (`netlists/series_hybrid_bus.cir`, 1,141 s
+//! `bus/1ms`: the flagship deck (`netlists/series_hybrid_bus.cir`, 570 s
 //! of CBD14) at a 1 ms step, the whole transient without output (results
 //! to a `NullSink`), each run on a freshly prepared simulator.
 //!

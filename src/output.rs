@@ -1,10 +1,22 @@
-//! Result files: CSV and JSON sinks, written to a temporary file beside the
-//! target and renamed over it only when the run succeeded, so a failed run
-//! leaves no result file (and never a truncated one).
+//! Result files: CSV and JSON sinks, and the [`Target`] they go to.
+//!
+//! What the user named is never damaged (`docs/cli.md`, "Output targets"):
+//! - `-` (or no `-o`) is standard output;
+//! - a regular file (or a new path) is written to a temporary file beside
+//!   it and renamed over it only when the run succeeded, so a failed run
+//!   leaves no result file and never a truncated one;
+//! - a symbolic link is followed: its target is replaced that way, the
+//!   link kept;
+//! - anything else that exists (a character device such as `/dev/null`, a
+//!   FIFO, a socket) is opened and written directly, never replaced by a
+//!   regular file.
 
 use rcfsim_core::error::SimError;
 use rcfsim_core::record::{write_f64, Column, CsvSink, Sink};
+use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
+#[cfg(unix)]
+use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
 /// Output format.
@@ -18,6 +30,17 @@ pub enum Format {
 
 fn io_err(e: std::io::Error) -> SimError {
     SimError::Output(e.to_string())
+}
+
+/// A number as JSON has it: `null` for a value that is not finite (JSON
+/// has no NaN or infinity; a run that computes one fails before it is
+/// written, so this is the last guard, not a result).
+fn write_json_number(out: &mut impl Write, v: f64) -> std::io::Result<()> {
+    if v.is_finite() {
+        write_f64(out, v)
+    } else {
+        out.write_all(b"null")
+    }
 }
 
 /// Streams JSON: the columns, then each row as it comes, then the `meta`
@@ -54,10 +77,10 @@ impl<W: Write> Sink for JsonSink<W> {
         let sep = if self.rows == 0 { "\n" } else { ",\n" };
         self.out.write_all(sep.as_bytes()).map_err(io_err)?;
         self.out.write_all(b"[").map_err(io_err)?;
-        write_f64(&mut self.out, time).map_err(io_err)?;
+        write_json_number(&mut self.out, time).map_err(io_err)?;
         for v in values {
             self.out.write_all(b", ").map_err(io_err)?;
-            write_f64(&mut self.out, *v).map_err(io_err)?;
+            write_json_number(&mut self.out, *v).map_err(io_err)?;
         }
         self.out.write_all(b"]").map_err(io_err)?;
         self.rows += 1;
@@ -70,46 +93,83 @@ impl<W: Write> Sink for JsonSink<W> {
     }
 }
 
-/// Where results go: a file (through a temporary beside it) or standard
-/// output.
+/// Where results go.
 pub enum Target {
-    /// A temporary file to be renamed onto `path`.
+    /// A temporary file to be renamed onto `path` (a regular file, or a
+    /// path that does not exist yet; a symlink's resolved target).
     File {
         /// The temporary.
         tmp: tempfile::NamedTempFile,
         /// The final path.
         path: PathBuf,
+        /// The permissions to give it (the replaced file's, else 0644).
+        mode: u32,
     },
+    /// A device, FIFO or socket, written directly.
+    Direct(File),
     /// Standard output.
     Stdout,
 }
 
-impl Target {
-    /// Open `path` (or standard output for `None`).
-    pub fn open(path: Option<&Path>) -> std::io::Result<Self> {
-        match path {
-            None => Ok(Target::Stdout),
-            Some(p) => {
-                let dir = match p.parent() {
-                    Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-                    _ => PathBuf::from("."),
+/// `path` with its symbolic links followed to the file they name (which
+/// need not exist yet); the path itself when it is not a link.
+fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    // A chain of links, bounded as the kernel bounds it (ELOOP at 40).
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let target = std::fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(dir) if target.is_relative() => dir.join(target),
+                    _ => target,
                 };
-                let tmp = tempfile::Builder::new()
-                    .prefix(".rcfsim-")
-                    .suffix(".part")
-                    .tempfile_in(dir)?;
-                Ok(Target::File {
-                    tmp,
-                    path: p.to_path_buf(),
-                })
             }
+            _ => return Ok(p),
         }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+impl Target {
+    /// Open `path` (standard output for `None` or `-`).
+    pub fn open(path: Option<&Path>) -> std::io::Result<Self> {
+        let p = match path {
+            None => return Ok(Target::Stdout),
+            Some(p) if p.as_os_str() == "-" => return Ok(Target::Stdout),
+            Some(p) => resolve_links(p)?,
+        };
+        let mut mode = 0o644;
+        match std::fs::metadata(&p) {
+            Ok(m) if m.is_dir() => {
+                return Err(std::io::Error::other("is a directory"));
+            }
+            Ok(m) if !m.is_file() => {
+                // A device, a FIFO or a socket: written in place.
+                return Ok(Target::Direct(OpenOptions::new().write(true).open(&p)?));
+            }
+            #[cfg(unix)]
+            Ok(m) => mode = m.permissions().mode() & 0o7777,
+            #[cfg(not(unix))]
+            Ok(_) => {}
+            Err(_) => {}
+        }
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(".rcfsim-")
+            .suffix(".part")
+            .tempfile_in(dir)?;
+        Ok(Target::File { tmp, path: p, mode })
     }
 
     /// A buffered writer on the target.
     pub fn writer(&self) -> std::io::Result<Box<dyn Write + '_>> {
         Ok(match self {
             Target::File { tmp, .. } => Box::new(BufWriter::with_capacity(1 << 16, tmp.as_file())),
+            Target::Direct(f) => Box::new(BufWriter::with_capacity(1 << 16, f)),
             Target::Stdout => Box::new(BufWriter::new(std::io::stdout().lock())),
         })
     }
@@ -117,16 +177,15 @@ impl Target {
     /// Rename the temporary onto the target (success).
     pub fn commit(self) -> std::io::Result<()> {
         match self {
-            Target::File { tmp, path } => {
+            Target::File { tmp, path, mode } => {
                 // A results file is an ordinary file (a temporary is 0600).
                 #[cfg(unix)]
-                {
-                    use std::os::unix::fs::PermissionsExt;
-                    tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
-                }
+                tmp.as_file().set_permissions(std::fs::Permissions::from_mode(mode))?;
+                #[cfg(not(unix))]
+                let _ = mode;
                 tmp.persist(&path).map(|_| ()).map_err(|e| e.error)
             }
-            Target::Stdout => Ok(()),
+            Target::Direct(_) | Target::Stdout => Ok(()),
         }
     }
 }

@@ -136,6 +136,10 @@ fn io_err(e: std::io::Error) -> SimError {
 /// standard library up, `.3`), and both read back as the same `f64`. The
 /// test `matches_the_standard_formatting` holds them to that.
 pub fn write_f64(out: &mut impl Write, v: f64) -> std::io::Result<()> {
+    if v == 0.0 {
+        // −0 is written as 0: the sign of a zero is noise to the reader.
+        return out.write_all(b"0");
+    }
     let a = v.abs();
     if !v.is_finite() || (a != 0.0 && !(1e-4..1e15).contains(&a)) {
         write!(out, "{v:e}")
@@ -150,7 +154,8 @@ impl<W: Write> Sink for CsvSink<W> {
     fn begin(&mut self, c: &[Column]) -> Result<(), SimError> {
         write!(self.out, "time").map_err(io_err)?;
         for col in c {
-            write!(self.out, ",{}", col.name).map_err(io_err)?;
+            self.out.write_all(b",").map_err(io_err)?;
+            write_csv_field(&mut self.out, &col.name).map_err(io_err)?;
         }
         writeln!(self.out).map_err(io_err)
     }
@@ -164,6 +169,17 @@ impl<W: Write> Sink for CsvSink<W> {
     }
     fn end(&mut self) -> Result<(), SimError> {
         self.out.flush().map_err(io_err)
+    }
+}
+
+/// A CSV field as RFC 4180 writes it: in double quotes (inner quotes
+/// doubled) when it holds a comma, a quote or a line break (`"v(a,b)"`),
+/// else as it is.
+pub fn write_csv_field(out: &mut impl Write, field: &str) -> std::io::Result<()> {
+    if field.contains([',', '"', '\n', '\r']) {
+        write!(out, "\"{}\"", field.replace('"', "\"\""))
+    } else {
+        out.write_all(field.as_bytes())
     }
 }
 
@@ -233,6 +249,11 @@ mod tests {
             let (text, want) = (String::from_utf8(out).unwrap(), std_text(v));
             if !v.is_finite() {
                 assert_eq!(text, want);
+                continue;
+            }
+            if v == 0.0 {
+                // −0 and 0 are both written `0`: the sign of a zero is noise.
+                assert_eq!(text, "0", "{v:?}");
                 continue;
             }
             assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{text} reads back");

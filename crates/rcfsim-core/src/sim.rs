@@ -37,6 +37,7 @@
 
 mod columns;
 mod drive;
+mod grid;
 mod ledger;
 mod newton;
 mod op;

@@ -10,6 +10,7 @@ use crate::error::SimError;
 use crate::fpenv::FlushSubnormals;
 use crate::integrate::{Coeffs, Method};
 use crate::record::{Column, Sink};
+use crate::sim::grid::Grid;
 use crate::sim::ledger::Ledger;
 use crate::sim::newton::Point;
 use crate::sim::step::{Rules, STEP_AIM};
@@ -135,20 +136,24 @@ impl Simulator {
             too_small: "Newton failures or events closer than the minimum step",
         };
         self.rec.grid(spec.step, spec.start, spec.stop, snap);
+        // The step grid k·h_nom from the step counter (never accumulated).
+        let grid = Grid::new(h_nom);
         let mut k_grid = 1u64;
+        let mut t_k = grid.at(k_grid);
         let mut t = 0.0f64;
         let mut cut: Option<f64> = None;
         let mut cda = 0usize;
         let method = self.opts.method;
-        while t < spec.stop - snap {
-            let t_grid = (k_grid as f64 * h_nom).min(spec.stop);
+        while t < spec.stop - Grid::tol(snap, spec.stop) {
+            let t_grid = t_k.min(spec.stop);
             let t_out = self.rec.next_output();
-            let bp = self.next_breakpoint(t + snap);
+            let tol = Grid::tol(snap, t_grid);
+            let bp = self.next_breakpoint(t + Grid::tol(snap, t));
             let mut target = t_grid.min(t_out);
             let mut at_bp = false;
-            if bp <= target + snap {
+            if bp <= target + tol {
                 // Snap a breakpoint onto a grid or output time that close.
-                if (target - bp).abs() > snap {
+                if (target - bp).abs() > tol {
                     target = bp;
                 }
                 at_bp = true;
@@ -180,12 +185,15 @@ impl Simulator {
             }
             self.rec.write_landed(target, sink)?;
             t = target;
-            if (t - (k_grid as f64 * h_nom).min(spec.stop)).abs() <= snap {
+            let tol = Grid::tol(snap, t);
+            if (t - t_k.min(spec.stop)).abs() <= tol {
                 k_grid += 1;
+                t_k = grid.at(k_grid);
             }
             // A step cut by a breakpoint returns to the grid afterwards.
-            while (k_grid as f64) * h_nom <= t + snap {
+            while t_k <= t + tol {
                 k_grid += 1;
+                t_k = grid.at(k_grid);
             }
             self.rec.skip_passed(t);
             if let Some(c) = cut {

@@ -11,6 +11,7 @@ use crate::component::View;
 use crate::error::SimError;
 use crate::group::Components;
 use crate::record::{eval, Column, Sink};
+use crate::sim::grid::Grid;
 
 /// Probe values and output times of a transient run.
 #[derive(Debug, Default)]
@@ -21,14 +22,18 @@ pub(crate) struct Recorder {
     hist: [Vec<f64>; 3],
     hist_t: [f64; 3],
     hist_len: usize,
-    /// Output interval, first and last output time.
-    step: f64,
+    /// The output times, `k·step` from the step counter.
+    grid: Grid,
+    /// First and last output time.
     start: f64,
     stop: f64,
     /// Times this close count as equal.
     snap: f64,
     /// Index of the next output time, `k·step`.
     k: u64,
+    /// That time, `grid.at(k)` (kept with `k`: a division per change, not
+    /// per question).
+    t_k: f64,
 }
 
 impl Recorder {
@@ -42,7 +47,15 @@ impl Recorder {
     /// Set the output times: every `step` from `start` to `stop`, the
     /// first one after 0 next; times within `snap` are equal.
     pub fn grid(&mut self, step: f64, start: f64, stop: f64, snap: f64) {
-        (self.step, self.start, self.stop, self.snap, self.k) = (step, start, stop, snap, 1);
+        (self.grid, self.start, self.stop, self.snap) = (Grid::new(step), start, stop, snap);
+        self.k = 1;
+        self.t_k = self.grid.at(1);
+    }
+
+    /// On to the next output time.
+    fn advance(&mut self) {
+        self.k += 1;
+        self.t_k = self.grid.at(self.k);
     }
 
     /// The probes' values (after [`Recorder::eval`] or an interpolation).
@@ -68,18 +81,18 @@ impl Recorder {
 
     /// The next output time (the stepping must land on it in fixed mode).
     pub fn next_output(&self) -> f64 {
-        (self.k as f64 * self.step).min(self.stop)
+        self.t_k.min(self.stop)
     }
 
     /// After a step that ended at `t`: if it landed on the next output
     /// time, write the present row there (unless before `start`).
     pub fn write_landed(&mut self, t: f64, sink: &mut dyn Sink) -> Result<(), SimError> {
         let t_out = self.next_output();
-        if (t - t_out).abs() <= self.snap {
+        if (t - t_out).abs() <= Grid::tol(self.snap, t) {
             if t_out >= self.start - self.snap {
                 sink.row(t_out, &self.row)?;
             }
-            self.k += 1;
+            self.advance();
         }
         Ok(())
     }
@@ -87,8 +100,9 @@ impl Recorder {
     /// Skip the output times a step to `t` passed without landing on them
     /// (none in fixed stepping, where every output time is a stopping point).
     pub fn skip_passed(&mut self, t: f64) {
-        while (self.k as f64) * self.step <= t + self.snap && (self.k as f64) * self.step <= self.stop {
-            self.k += 1;
+        let tol = Grid::tol(self.snap, t);
+        while self.t_k <= t + tol && self.t_k <= self.stop {
+            self.advance();
         }
     }
 
@@ -96,15 +110,16 @@ impl Recorder {
     /// write every output time in `(t, t_new]`, interpolated.
     pub fn write_interpolated(&mut self, t_new: f64, last_disc_t: f64, sink: &mut dyn Sink) -> Result<(), SimError> {
         loop {
-            let t_out = self.k as f64 * self.step;
-            if t_out > t_new + self.snap || t_out > self.stop + self.snap {
+            let t_out = self.t_k;
+            let tol = Grid::tol(self.snap, t_out);
+            if t_out > t_new + tol || t_out > self.stop + tol {
                 break;
             }
-            if t_out >= self.start - self.snap {
+            if t_out >= self.start - tol {
                 self.interpolate(t_out.min(self.stop), last_disc_t);
                 sink.row(t_out.min(self.stop), &self.row)?;
             }
-            self.k += 1;
+            self.advance();
         }
         Ok(())
     }
