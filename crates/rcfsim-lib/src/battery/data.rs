@@ -128,6 +128,8 @@ pub(super) struct Spec {
     pub(super) v_max: Option<f64>,
     pub(super) i_max_dis: Option<f64>,
     pub(super) i_max_chg: Option<f64>,
+    /// The SOC may leave [0, 1] (`soc_unbounded=1`).
+    pub(super) soc_unbounded: bool,
 }
 
 impl Spec {
@@ -298,6 +300,7 @@ impl Spec {
             v_max: p.opt("v_max"),
             i_max_dis: p.opt("i_max_dis"),
             i_max_chg: p.opt("i_max_chg"),
+            soc_unbounded: p.flag("soc_unbounded"),
         })
     }
 }

@@ -41,6 +41,12 @@
 //! held at its limit by a CV charger would otherwise make every step an
 //! event). A charger or a controller acts on them (see `netlists/battery/`).
 //!
+//! **Empty and full**: the state of charge is bounded. A step that starts
+//! from an accepted SOC outside [0, 1] (the battery was run past empty or
+//! past full) ends the run as a numerical-domain failure naming the battery
+//! and the time (exit 1), rather than extrapolating the OCV and resistance
+//! tables into a flat line; `soc_unbounded=1` allows it.
+//!
 //! At the operating point the battery holds its initial SOC `soc0` and
 //! temperature `t0` (the state a test starts from), like a capacitor's
 //! initial condition; the RC branch is at its steady state.
@@ -451,6 +457,17 @@ impl Component for Battery {
         let sl = &w.slots;
         let (p, n, a, iu, v1u, qu, tu) = (w.p, w.n, w.amb, w.i, w.v1, w.soc, w.temp);
         let mode = l.mode();
+        if mode == Mode::Tran && !self.s.soc_unbounded {
+            // The last accepted SOC left [0, 1]: the model is past its range.
+            let soc = l.x_prev(qu);
+            if !(0.0..=1.0).contains(&soc) {
+                let state = if soc < 0.0 { "empty" } else { "full" };
+                return Err(ComponentError(format!(
+                    "state of charge {soc:.6} left [0, 1]: the battery is {state} \
+                     (end the run before with .stop, or allow it with soc_unbounded=1)"
+                )));
+            }
+        }
         let x = if mode == Mode::InitUic {
             Point {
                 i: 0.0,

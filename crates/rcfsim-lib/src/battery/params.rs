@@ -3,7 +3,7 @@
 use rcfsim_core::component::QuantityDecl;
 use rcfsim_core::param::{Constraint, ParamDefault, ParamSpec};
 
-pub(super) static PARAMS: [ParamSpec; 37] = [
+pub(super) static PARAMS: [ParamSpec; 38] = [
     ParamSpec::new(
         "model",
         "text",
@@ -223,6 +223,10 @@ pub(super) static PARAMS: [ParamSpec; 37] = [
     ParamSpec::flag(
         "soc_out",
         "1: the SOC signal output soc_out is present (for an energy management)",
+    ),
+    ParamSpec::flag(
+        "soc_unbounded",
+        "1: the SOC may leave [0, 1] (the tables are extrapolated); else leaving it ends the run (exit 1)",
     ),
 ];
 
