@@ -87,6 +87,7 @@ pub mod instance;
 pub mod integrate;
 pub mod linsolve;
 pub mod matrix;
+pub mod measure;
 pub mod ordering;
 pub mod param;
 pub mod record;
