@@ -23,13 +23,17 @@ struct Cli {
     command: Command,
 }
 
+/// The integration methods, spelt as `.options method=` spells them.
 #[derive(Clone, Copy, ValueEnum)]
 enum MethodArg {
-    /// Backward Euler.
+    /// Backward Euler (also: euler).
+    #[value(alias = "euler")]
     Be,
-    /// Trapezoidal.
+    /// Trapezoidal (also: trapezoidal).
+    #[value(alias = "trapezoidal")]
     Trap,
-    /// Gear-2 (BDF2).
+    /// Gear-2 (also: gear, bdf2).
+    #[value(aliases = ["gear", "bdf2"])]
     Gear2,
 }
 

@@ -10,6 +10,14 @@
 //! - anything else that exists (a character device such as `/dev/null`, a
 //!   FIFO, a socket) is opened and written directly, never replaced by a
 //!   regular file.
+//!
+//! A run ended by SIGINT, SIGTERM or SIGHUP leaves no temporary either:
+//! the first temporary opened installs a handler (a thread waiting on the
+//! signals) that removes every temporary still pending, then exits with
+//! `128 +` the signal (130, 143, 129) as shells do. The list of pending
+//! temporaries is locked while a temporary is renamed onto its target, so
+//! a signal then either finds it pending (removed, the target untouched)
+//! or already renamed (the complete result kept).
 
 use rcfsim_core::error::SimError;
 use rcfsim_core::record::{write_f64, Column, CsvSink, Sink};
@@ -18,6 +26,60 @@ use std::io::{BufWriter, Write};
 #[cfg(unix)]
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
+
+/// The temporaries not yet renamed onto their targets nor removed.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending_list() -> MutexGuard<'static, Vec<PathBuf>> {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A temporary's place in [`PENDING`], from its creation until it is
+/// renamed or dropped.
+pub struct Pending(PathBuf);
+
+impl Pending {
+    fn new(path: &Path) -> Self {
+        pending_list().push(path.to_path_buf());
+        Pending(path.to_path_buf())
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        pending_list().retain(|p| *p != self.0);
+    }
+}
+
+/// Install, once, the handler that removes the pending temporaries when a
+/// signal ends the process (see the module's documentation). Where it
+/// cannot be installed the signals keep their default action.
+fn remove_on_signal() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+                return;
+            };
+            let spawned = std::thread::Builder::new()
+                .name("rcfsim-signals".into())
+                .spawn(move || {
+                    if let Some(sig) = signals.forever().next() {
+                        // Held until the exit: no rename can follow.
+                        let list = pending_list();
+                        for p in list.iter() {
+                            let _ = std::fs::remove_file(p);
+                        }
+                        std::process::exit(128 + sig);
+                    }
+                });
+            drop(spawned);
+        });
+    }
+}
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -104,6 +166,8 @@ pub enum Target {
         path: PathBuf,
         /// The permissions to give it (the replaced file's, else 0644).
         mode: u32,
+        /// Its entry in the list a signal removes.
+        pending: Pending,
     },
     /// A device, FIFO or socket, written directly.
     Direct(File),
@@ -158,11 +222,20 @@ impl Target {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
+        // The handler is in place before the temporary exists, and the
+        // temporary is listed before it is written to.
+        remove_on_signal();
         let tmp = tempfile::Builder::new()
             .prefix(".rcfsim-")
             .suffix(".part")
             .tempfile_in(dir)?;
-        Ok(Target::File { tmp, path: p, mode })
+        let pending = Pending::new(tmp.path());
+        Ok(Target::File {
+            tmp,
+            path: p,
+            mode,
+            pending,
+        })
     }
 
     /// A buffered writer on the target.
@@ -177,13 +250,23 @@ impl Target {
     /// Rename the temporary onto the target (success).
     pub fn commit(self) -> std::io::Result<()> {
         match self {
-            Target::File { tmp, path, mode } => {
+            Target::File {
+                tmp,
+                path,
+                mode,
+                pending,
+            } => {
                 // A results file is an ordinary file (a temporary is 0600).
                 #[cfg(unix)]
                 tmp.as_file().set_permissions(std::fs::Permissions::from_mode(mode))?;
                 #[cfg(not(unix))]
                 let _ = mode;
-                tmp.persist(&path).map(|_| ()).map_err(|e| e.error)
+                // No signal removes it while it is renamed.
+                let mut list = pending_list();
+                let r = tmp.persist(&path).map(|_| ()).map_err(|e| e.error);
+                list.retain(|p| *p != pending.0);
+                drop(list);
+                r
             }
             Target::Direct(_) | Target::Stdout => Ok(()),
         }

@@ -97,15 +97,32 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         if let Some(s) = ov.stop {
             t.stop = s;
         }
+        let bad = |message: String| {
+            Failure::Input(
+                DeckError::At {
+                    span: *span,
+                    message: format!("{message} (after the command-line overrides)"),
+                }
+                .render(&map),
+            )
+        };
+        for (what, v) in [("--step", ov.step), ("--stop", ov.stop)] {
+            if let Some(v) = v.filter(|v| !v.is_normal()) {
+                return Err(bad(format!(
+                    "{what} {v:e}: expected a time of at least {:e} s (a smaller number is subnormal, which the \
+                     simulator counts as 0)",
+                    f64::MIN_POSITIVE
+                )));
+            }
+        }
         if t.step > t.stop {
-            let e = DeckError::At {
-                span: *span,
-                message: format!(
-                    "TSTEP = {} exceeds TSTOP = {} (after the command-line overrides)",
-                    t.step, t.stop
-                ),
-            };
-            return Err(Failure::Input(e.render(&map)));
+            return Err(bad(format!("TSTEP = {} exceeds TSTOP = {}", t.step, t.stop)));
+        }
+        if ov.stop.is_some() && t.start >= t.stop {
+            return Err(bad(format!("TSTART = {} is not before TSTOP = {}", t.start, t.stop)));
+        }
+        if ov.step.is_some() || ov.stop.is_some() {
+            elaborate::check_step_count(t).map_err(bad)?;
         }
     } else if ov.step.is_some() || ov.stop.is_some() {
         return Err(Failure::Input(format!(
@@ -148,11 +165,36 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         }
         cols
     };
+    if let (Some((t, _)), false) = (&el.analyses.tran, ov.quiet) {
+        if let Some(w) = output_size_warning(t.step, t.start, t.stop, columns.len() + 1) {
+            eprintln!("warning: {}: {w}", deck.display());
+        }
+    }
     Ok(Prepared {
         deck: el,
         sim,
         columns,
         map,
+    })
+}
+
+/// Results of more values than this (rows × columns) are announced by a
+/// warning before the run: about 2 GB of CSV.
+pub const LARGE_OUTPUT_VALUES: f64 = 1e8;
+
+/// The warning for a transient whose results hold more than
+/// [`LARGE_OUTPUT_VALUES`] values: its rows (every `step` from `start` to
+/// `stop`) times its `columns` (`time` included), and the size as CSV.
+pub fn output_size_warning(step: f64, start: f64, stop: f64, columns: usize) -> Option<String> {
+    let rows = ((stop - start) / step).floor() + 1.0;
+    let values = rows * columns as f64;
+    (values > LARGE_OUTPUT_VALUES).then(|| {
+        // A value takes about 20 bytes of CSV (17 digits, sign, exponent, comma).
+        let gb = values * 20.0 / 1e9;
+        format!(
+            "the results will hold {rows:.0} rows × {columns} columns = {values:.3e} values (about {gb:.0} GB as \
+             CSV): a larger TSTEP or fewer .print items make them smaller"
+        )
     })
 }
 
@@ -333,7 +375,7 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
         p.sim.op().map_err(sim_err)?;
         let s = sink.as_sink();
         s.begin(&p.columns).map_err(sim_err)?;
-        let vals: Vec<f64> = p.columns.iter().map(|c| p.sim.probe(c)).collect();
+        let vals = p.sim.probe_row(&p.columns).map_err(sim_err)?;
         s.row(0.0, &vals).map_err(sim_err)?;
         Ok(vec![("analysis", serde_json::json!("op"))])
     } else {

@@ -155,7 +155,15 @@ fn voltage_jump_is_i_r_and_relaxes_with_r1_c1() {
 fn peukert_capacities_at_two_rates() {
     let n = 1.35;
     let capacity = |i: f64| {
-        let b = cell(&[("peukert", n), ("i_ref", 0.4), ("capacity", 1.0)]);
+        // soc_unbounded: the run goes on past empty, where the capacity is
+        // read off the SOC's zero crossing (a bounded battery ends the run
+        // the step after it).
+        let b = cell(&[
+            ("peukert", n),
+            ("i_ref", 0.4),
+            ("capacity", 1.0),
+            ("soc_unbounded", 1.0),
+        ]);
         let s = run(
             circuit(b, Waveform::Dc(i)),
             Method::Trapezoidal,
@@ -526,6 +534,9 @@ fn newton_converges_quadratically() {
             ("mcp", 30.0),
             ("ha", 0.05),
             ("eta", 0.9),
+            // ±50 A for 30 s swings the small cells' SOC past [0, 1]: this
+            // test is about Newton, not about the bound.
+            ("soc_unbounded", 1.0),
         ],
         &[
             ("ocv_file", &data("li_cell_voc.csv")),
@@ -542,6 +553,7 @@ fn newton_converges_quadratically() {
             ("kr", 0.005),
             ("capacity", 0.01),
             ("soc0", 0.9),
+            ("soc_unbounded", 1.0),
             ("mcp", 30.0),
             ("ha", 0.05),
             ("peukert", 1.2),

@@ -570,14 +570,16 @@ fn step_override_without_tran_is_bad_input() {
     );
 }
 
-/// Unknown `.options` are warnings, not errors; `--quiet` silences them.
+/// SPICE options that rcfsim does not implement are warnings, not errors;
+/// `--quiet` silences them. A name that is no option at all is an error
+/// (`tests/malformed/options_unknown_name.cir`).
 #[test]
-fn unknown_options_are_warnings() {
+fn spice_options_rcfsim_ignores_are_warnings() {
     let dir = tempfile::tempdir().unwrap();
     let deck = dir.path().join("opts.cir");
     std::fs::write(
         &deck,
-        "Unknown options\nV1 a 0 DC 1\nR1 a 0 1k\n.options frobnicate=1 noacct\n.op\n.end\n",
+        "SPICE options\nV1 a 0 DC 1\nR1 a 0 1k\n.options itl5=5000 noacct\n.op\n.end\n",
     )
     .unwrap();
     let d = deck.to_str().unwrap();
@@ -585,7 +587,7 @@ fn unknown_options_are_warnings() {
     panic_free(&r).unwrap();
     assert_eq!(r.code, Some(0), "{}", r.describe());
     assert!(
-        r.stderr.starts_with("warning: ") && r.stderr.contains("frobnicate"),
+        r.stderr.starts_with("warning: ") && r.stderr.contains("itl5"),
         "{}",
         r.describe()
     );
@@ -598,6 +600,80 @@ fn unknown_options_are_warnings() {
     let q = rcfsim(&["run", d, "--quiet"]);
     assert_eq!(q.code, Some(0), "{}", q.describe());
     assert_eq!(q.stderr, "", "--quiet must silence warnings");
+}
+
+/// Issue 11: a chain of 3,000 nested subcircuit instances overflowed the
+/// stack (exit 134); now exit 2 at the instance of level 101, at once. The
+/// harness's timeout is the hang guard.
+#[test]
+fn thousands_of_nested_subcircuits_are_bad_input_not_a_crash() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("nested.cir");
+    let mut text = String::from("3000 nested instances\n.subckt s1 a b\nR1 a b 1k\n.ends\n");
+    for k in 2..=3000 {
+        text += &format!(".subckt s{k} a b\nX1 a b s{}\n.ends\n", k - 1);
+    }
+    text += "V1 in 0 DC 1\nX1 in 0 s3000\n.op\n.end\n";
+    std::fs::write(&deck, text).unwrap();
+    for cmd in ["run", "check"] {
+        let r = rcfsim(&[cmd, deck.to_str().unwrap()]);
+        panic_free(&r).unwrap();
+        assert_eq!(r.code, Some(2), "{}", r.describe());
+        // s2901's X1 (line 3 · 2901) instantiates s2900 at level 101.
+        let first = r.stderr.lines().next().unwrap_or_default();
+        assert!(
+            first.contains("nested.cir:8703:1: 'X1' is at level 101 of nested subcircuit instances")
+                && first.contains("rcfsim expands at most 100 levels"),
+            "{}",
+            r.describe()
+        );
+    }
+}
+
+/// Issue 11: 4,000 `.param` lines, each referring to the one before, took
+/// 48 s in a release build (the resolution was cubic); the debug binary
+/// would take far longer than the harness's timeout. Now linear.
+#[test]
+fn a_long_param_chain_runs_within_the_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("params.cir");
+    let mut text = String::from("4000 chained parameters\n.param p1=1\n");
+    for k in 2..=4000 {
+        text += &format!(".param p{k}={{p{}+1}}\n", k - 1);
+    }
+    text += "V1 a 0 {p4000}\nR1 a 0 1k\n.op\n.end\n";
+    std::fs::write(&deck, text).unwrap();
+    let r = rcfsim(&["run", deck.to_str().unwrap()]);
+    panic_free(&r).unwrap();
+    assert_eq!(r.code, Some(0), "{}", r.describe());
+    assert_eq!(r.stdout, "time,v(a)\n0,4000\n", "{}", r.describe());
+}
+
+/// The integration method is spelt the same in `.options method=` and in
+/// `--method`: `gear` and `gear2` (and `bdf2`) are Gear-2, `euler` is
+/// backward Euler, `trapezoidal` is the trapezoidal rule.
+#[test]
+fn method_spellings_agree_in_deck_and_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_with = |method: &str| {
+        let deck = dir.path().join(format!("{method}.cir"));
+        let text = std::fs::read_to_string(root().join(LADDER)).unwrap();
+        assert!(text.contains(".options method=trap\n"));
+        let text = text.replace(".options method=trap\n", &format!(".options method={method}\n"));
+        std::fs::write(&deck, text).unwrap();
+        ok(&["run", deck.to_str().unwrap()]).stdout
+    };
+    for (spellings, canonical) in [
+        (&["gear", "gear2", "bdf2"][..], "gear2"),
+        (&["be", "euler"][..], "be"),
+        (&["trap", "trapezoidal"][..], "trap"),
+    ] {
+        let reference = ok(&["run", LADDER, "--method", canonical]).stdout;
+        for m in spellings {
+            assert!(ok(&["run", LADDER, "--method", m]).stdout == reference, "--method {m}");
+            assert!(run_with(m) == reference, ".options method={m}");
+        }
+    }
 }
 
 // ---------------------------------------------------------------------

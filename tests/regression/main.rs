@@ -3,9 +3,12 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod absurd_output_sizes_are_refused;
 mod dense_solver_through_event_steps;
+mod interrupted_run_leaves_no_partial_file;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;
 mod thermal_sources_outside_energy_ledger;
 mod uic_start_is_consistent;
+mod wide_print_lookups_are_not_quadratic;

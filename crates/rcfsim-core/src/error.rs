@@ -48,8 +48,10 @@ pub enum BuildError {
         /// What is wrong.
         message: String,
     },
-    /// A parameter value is not acceptable.
-    #[error("component '{component}': parameter '{param}' = {value}: {expected}")]
+    /// A parameter value is not acceptable. `value` is NaN when there is
+    /// no value to show (a text where a number belongs, a parameter needed
+    /// by another's value): the message then leaves out `= value`.
+    #[error("component '{component}': parameter '{param}'{}: {expected}", shown(*value))]
     BadParameter {
         /// Component name.
         component: String,
@@ -59,6 +61,14 @@ pub enum BuildError {
         value: f64,
         /// What was expected.
         expected: String,
+    },
+    /// A required parameter was not given.
+    #[error("component '{component}': parameter '{param}' is required")]
+    MissingParameter {
+        /// Component name.
+        component: String,
+        /// Parameter name.
+        param: String,
     },
     /// A node with no path to the reference node.
     #[error(
@@ -104,6 +114,16 @@ pub enum BuildError {
     /// The sparse factorisation ran out of memory or failed otherwise.
     #[error("linear solver setup failed: {0}")]
     Solver(String),
+}
+
+/// ` = value` for [`BuildError::BadParameter`]'s message, nothing for NaN
+/// (no value to show).
+fn shown(value: f64) -> String {
+    if value.is_nan() {
+        String::new()
+    } else {
+        format!(" = {value}")
+    }
 }
 
 /// A simulation failed numerically. Maps to exit code 1.
@@ -157,6 +177,27 @@ pub enum SimError {
         hmin: f64,
         /// What forced the step down (component or unknown names).
         cause: String,
+    },
+    /// Steps stopped making progress: events or Newton failures cut every
+    /// step of a long run to a sliver of the nominal step (a state
+    /// switching back and forth, `formulation.md` §7, "No progress").
+    #[error(
+        "no progress at t = {time:e} s: {culprit} cut {steps} consecutive steps since t = {since:e} s to less \
+         than {fraction:e} of the nominal step ({step:e} s)"
+    )]
+    NoProgress {
+        /// Simulation time.
+        time: f64,
+        /// When the run of stalled steps began.
+        since: f64,
+        /// How many stalled steps in a row.
+        steps: usize,
+        /// A stalled step is shorter than this fraction of the nominal one.
+        fraction: f64,
+        /// The nominal step.
+        step: f64,
+        /// What cut them short (`component 'x' is chattering: its events`).
+        culprit: String,
     },
     /// A component reported a failure while loading.
     #[error("component '{component}' at t = {time:e} s: {message}")]

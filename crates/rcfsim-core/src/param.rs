@@ -181,11 +181,9 @@ impl ParamValues {
         }
         for (k, s) in specs.iter().enumerate() {
             if s.default == ParamDefault::Required && values[k].is_none() && texts[k].is_none() {
-                return Err(BuildError::BadParameter {
+                return Err(BuildError::MissingParameter {
                     component: component.to_string(),
                     param: s.name.to_string(),
-                    value: f64::NAN,
-                    expected: "this parameter is required".into(),
                 });
             }
         }

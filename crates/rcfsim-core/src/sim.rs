@@ -39,6 +39,7 @@ mod columns;
 mod drive;
 mod grid;
 mod ledger;
+mod names;
 mod newton;
 mod op;
 mod recorder;
@@ -55,9 +56,10 @@ use crate::integrate::{Method, StateStore};
 use crate::linsolve::{LinearSolver, SolverKind};
 use crate::matrix::{is_ground, Pattern, Unknown};
 use crate::record::{eval, Column};
+use names::NameIndex;
 use newton::{Fail, Newton, Point};
 use recorder::Recorder;
-use step::Hooks;
+use step::{Hooks, Stall};
 
 pub use columns::LookupError;
 pub use ledger::{ComponentEnergy, Ledger};
@@ -309,6 +311,12 @@ pub struct Simulator {
     h_last: f64,
     ledger: Ledger,
     rec: Recorder,
+    /// The watch for steps that make no progress.
+    stall: Stall,
+    /// Lookups of nodes, components and unknowns by name.
+    node_names: NameIndex,
+    comp_names: NameIndex,
+    unknown_names: NameIndex,
 }
 
 impl Simulator {
@@ -354,6 +362,10 @@ impl Simulator {
             h_last: 0.0,
             ledger: Ledger::default(),
             rec: Recorder::default(),
+            stall: Stall::default(),
+            node_names: NameIndex::default(),
+            comp_names: NameIndex::default(),
+            unknown_names: NameIndex::default(),
         }
     }
 
@@ -398,7 +410,8 @@ impl Simulator {
 
     /// The index of the component named `name` (case-insensitive).
     pub fn component_index(&self, name: &str) -> Option<usize> {
-        self.comps.iter().position(|c| c.name().eq_ignore_ascii_case(name))
+        self.comp_names
+            .find(self.comps.len(), |i| Some(self.comps.get(i).name()), name, false)
     }
 
     /// The unknown of node `name` (`None` for unknown names; the reference
@@ -407,9 +420,12 @@ impl Simulator {
         if is_ground(name) {
             return Some(Unknown::GROUND);
         }
-        self.unknowns
-            .iter()
-            .position(|u| matches!(u.kind, UnknownKind::Node(_)) && u.name.eq_ignore_ascii_case(name))
+        let node_name = |i: usize| {
+            let u = &self.unknowns[i];
+            matches!(u.kind, UnknownKind::Node(_)).then_some(u.name.as_str())
+        };
+        self.node_names
+            .find(self.unknowns.len(), node_name, name, false)
             .map(|i| Unknown(i as u32))
     }
 
@@ -454,6 +470,22 @@ impl Simulator {
     /// Evaluate a column at the present solution.
     pub fn probe(&self, c: &Column) -> f64 {
         eval(&c.probe, &self.view(), &self.comps)
+    }
+
+    /// Evaluate every column at the present solution (the row of an
+    /// operating point): a value that is not finite is a
+    /// [`SimError::NonFinite`] naming the column and what it reads.
+    pub fn probe_row(&self, cols: &[Column]) -> Result<Vec<f64>, SimError> {
+        cols.iter()
+            .map(|c| {
+                let v = self.probe(c);
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(columns::non_finite_output(self.time, c, &self.unknowns, &self.comps))
+                }
+            })
+            .collect()
     }
 
     /// The present solution as a transient view.

@@ -6,6 +6,13 @@
 //! flattened: inside instance `X1`, element `R1` becomes `X1.R1` and local
 //! node `mid` becomes `x1.mid`; ports map to the instance's nodes, `0`
 //! stays the global reference.
+//!
+//! The expansion is iterative (the instances being expanded are frames on
+//! a heap stack) and bounded: instances nest at most [`MAX_SUBCKT_DEPTH`]
+//! levels and a deck holds at most [`MAX_ELEMENTS`] elements after
+//! flattening, both counted from the definitions before an instance is
+//! expanded; a transient needs at most [`MAX_TRAN_STEPS`] steps. Each is an
+//! error at the line that crosses it.
 
 use crate::args::{Arg, Value, ValueKind};
 use crate::deck::{Deck, Element, Model, PrintItem, Statement, Subckt};
@@ -27,9 +34,10 @@ use rcfsim_lib::electrical::semiconductors::Diode;
 use rcfsim_lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim_lib::electrical::switches::Switch;
 use rcfsim_lib::Registry;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::rc::Rc;
 
 /// An error with the place it points at.
 #[derive(Debug, Clone, PartialEq)]
@@ -120,12 +128,20 @@ pub struct Elaborated {
 }
 
 impl Elaborated {
-    /// Run the structural checks; an error points at the line to blame.
+    /// Run the structural checks (an analysis, at least one element, then
+    /// the circuit's own); an error points at the line to blame.
     pub fn check(&self) -> Result<(), DeckError> {
         if !self.analyses.op && self.analyses.tran.is_none() {
             return Err(at(
                 self.title_span,
                 "the deck has no analysis: expected .tran TSTEP TSTOP or .op",
+            ));
+        }
+        if self.circuit.component_count() == 0 {
+            return Err(at(
+                self.title_span,
+                "the deck has no elements: expected element lines (R1 a b 1k, V1 a 0 DC 1, X1 a b SUB, …) \
+                 after the title; a .subckt definition adds none until an X line instantiates it",
             ));
         }
         let uic = self.analyses.tran.as_ref().is_some_and(|(t, _)| t.uic);
@@ -141,7 +157,8 @@ impl Elaborated {
             BuildError::DomainMismatch { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
             BuildError::SourceLoop { component, .. }
             | BuildError::Reference { component, .. }
-            | BuildError::BadParameter { component, .. } => self.comp_span(component),
+            | BuildError::BadParameter { component, .. }
+            | BuildError::MissingParameter { component, .. } => self.comp_span(component),
             BuildError::TerminalCount { component, .. } => self.comp_span(component),
             BuildError::DuplicateComponent(c) => self.comp_span(c),
             _ => None,
@@ -180,7 +197,10 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         tstep: 1.0,
         tstop: 1.0,
         stack: Vec::new(),
+        subckts: HashMap::new(),
+        flat: HashMap::new(),
     };
+    index_subckts(&deck.statements, &mut e.subckts);
     // Analyses first: SPICE's waveform defaults depend on TSTEP and TSTOP.
     let mut analyses = Analyses::default();
     let mut options = Options::default();
@@ -196,17 +216,8 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
                 let num = |v: &Value, what: &str| -> Result<f64, DeckError> {
                     v.eval(&scope).map_err(|err| at(v.span, format!("{what}: {err}")))
                 };
-                let step = num(&t.tstep, "TSTEP")?;
-                let stop = num(&t.tstop, "TSTOP")?;
-                if step.is_nan() || step <= 0.0 {
-                    return Err(at(t.tstep.span, format!("TSTEP = {step}: expected a positive step")));
-                }
-                if stop.is_nan() || stop <= 0.0 {
-                    return Err(at(
-                        t.tstop.span,
-                        format!("TSTOP = {stop}: expected a positive end time"),
-                    ));
-                }
+                let step = positive_time("TSTEP", num(&t.tstep, "TSTEP")?, "step", t.tstep.span)?;
+                let stop = positive_time("TSTOP", num(&t.tstop, "TSTOP")?, "end time", t.tstop.span)?;
                 if step > stop {
                     return Err(at(
                         t.tstep.span,
@@ -221,28 +232,21 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
                     return Err(at(t.span, format!("TSTART = {start}: expected 0 ≤ TSTART < TSTOP")));
                 }
                 let max_step = match &t.tmax {
-                    Some(v) => {
-                        let m = num(v, "TMAX")?;
-                        if m.is_nan() || m <= 0.0 {
-                            return Err(at(v.span, format!("TMAX = {m}: expected a positive step")));
-                        }
-                        Some(m)
-                    }
+                    Some(v) => Some(positive_time("TMAX", num(v, "TMAX")?, "step", v.span)?),
                     None => None,
                 };
+                let spec = TranSpec {
+                    step,
+                    stop,
+                    start,
+                    max_step,
+                    uic: t.uic,
+                    stepping: Stepping::Fixed,
+                };
+                check_step_count(&spec).map_err(|m| at(t.span, m))?;
                 e.tstep = step;
                 e.tstop = stop;
-                analyses.tran = Some((
-                    TranSpec {
-                        step,
-                        stop,
-                        start,
-                        max_step,
-                        uic: t.uic,
-                        stepping: Stepping::Fixed,
-                    },
-                    t.span,
-                ));
+                analyses.tran = Some((spec, t.span));
             }
             Statement::Op(_) => analyses.op = true,
             Statement::Options(o) => {
@@ -283,7 +287,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         collect_models(&s.body, &mut e.models);
     }
     check_duplicates(&deck.statements)?;
-    e.statements(&deck.statements, &scope, "", &HashMap::new())?;
+    e.expand(&deck.statements, Rc::new(scope))?;
     let comp_lines = (0..e.circuit.component_count())
         .map(|i| (e.circuit.component_name(i).to_ascii_lowercase(), e.comp_spans[i]))
         .collect();
@@ -300,6 +304,51 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         node_spans: e.node_spans,
         warnings: e.warnings,
     })
+}
+
+/// Most steps a transient may need: `TSTOP / min(TSTEP, TMAX)`, the steps
+/// of the fixed grid, and the fewest an adaptive run can take.
+pub const MAX_TRAN_STEPS: f64 = 1e9;
+
+/// `value` of `.tran`'s `what` (TSTEP, TSTOP, TMAX): a positive, finite,
+/// normal number (the simulator flushes subnormal numbers to zero).
+fn positive_time(what: &str, value: f64, kind: &str, span: Span) -> Result<f64, DeckError> {
+    if value.is_nan() || value <= 0.0 {
+        return Err(at(span, format!("{what} = {value}: expected a positive {kind}")));
+    }
+    if !value.is_finite() {
+        return Err(at(span, format!("{what} = {value}: expected a finite {kind}")));
+    }
+    if value < f64::MIN_POSITIVE {
+        return Err(at(
+            span,
+            format!(
+                "{what} = {value:e}: expected a positive {kind} of at least {:e} s (a smaller number is \
+                 subnormal, which the simulator counts as 0)",
+                f64::MIN_POSITIVE
+            ),
+        ));
+    }
+    Ok(value)
+}
+
+/// The number of steps `spec` needs, `TSTOP / min(TSTEP, TMAX)`, against
+/// [`MAX_TRAN_STEPS`]: an error naming the count when it is above. For a
+/// caller that changes TSTEP or TSTOP after elaboration (`--step`, `--stop`).
+pub fn check_step_count(spec: &TranSpec) -> Result<(), String> {
+    let (h, which) = match spec.max_step {
+        Some(m) if m < spec.step => (m, "TMAX"),
+        _ => (spec.step, "TSTEP"),
+    };
+    let steps = spec.stop / h;
+    if steps > MAX_TRAN_STEPS {
+        return Err(format!(
+            "TSTOP / {which} = {:e} / {:e} = {steps:.3e} steps: rcfsim runs at most {MAX_TRAN_STEPS:e} steps; \
+             expected a larger {which} or a shorter TSTOP",
+            spec.stop, h
+        ));
+    }
+    Ok(())
 }
 
 /// Two `.model`s, or two `.subckt`s in one scope, of one name; a port
@@ -359,11 +408,73 @@ fn collect_models<'a>(body: &'a [Statement], models: &mut HashMap<String, &'a Mo
     }
 }
 
-/// SPICE options that rcfsim accepts and ignores (they concern output
-/// formatting or accounting in SPICE).
+/// The options rcfsim reads (`docs/netlist.md`).
+pub const OPTIONS: [&str; 12] = [
+    "method", "maxord", "stepping", "reltol", "abstol", "vntol", "gmin", "itl1", "itl4", "trtol", "damping", "solver",
+];
+
+/// SPICE options that rcfsim accepts and ignores silently (they concern
+/// output formatting or accounting in SPICE).
 const IGNORED_OPTIONS: [&str; 12] = [
     "noacct", "acct", "nopage", "post", "numdgt", "list", "node", "opts", "temp", "tnom", "nomod", "chgtol",
 ];
+
+/// ngspice options (its `cktsopt.c`, and a few of HSPICE's) that rcfsim
+/// does not implement: accepted with a warning that they are ignored, so
+/// that a SPICE deck still runs. Any other name is an error.
+const SPICE_OPTIONS: [&str; 47] = [
+    "itl2",
+    "itl3",
+    "itl5",
+    "itl6",
+    "gminsteps",
+    "srcsteps",
+    "gminfactor",
+    "gshunt",
+    "pivtol",
+    "pivrel",
+    "rshunt",
+    "cshunt",
+    "keepopinfo",
+    "klu",
+    "sparse",
+    "bypass",
+    "xmu",
+    "defad",
+    "defas",
+    "defl",
+    "defm",
+    "defw",
+    "badmos3",
+    "oldlimit",
+    "trytocompact",
+    "noopiter",
+    "noopac",
+    "minbreak",
+    "maxevtiter",
+    "maxopalter",
+    "noopalter",
+    "ramptime",
+    "convlimit",
+    "convstep",
+    "convabsstep",
+    "autopartial",
+    "copynodesets",
+    "epsmin",
+    "nodedamping",
+    "newtrunc",
+    "lteabstol",
+    "ltereltol",
+    "ltetrtol",
+    "interp",
+    "savecurrents",
+    "warn",
+    "seed",
+];
+
+/// The spellings of the integration methods, in `.options method=` and
+/// `--method` alike.
+const METHODS: [&str; 7] = ["trap", "trapezoidal", "gear", "gear2", "bdf2", "be", "euler"];
 
 fn apply_option(
     o: &mut Options,
@@ -415,10 +526,16 @@ fn apply_option(
                 }
                 Some("be") | Some("euler") => Method::BackwardEuler,
                 other => {
+                    let other = other.unwrap_or_default();
                     return Err(at(
                         item.span,
-                        format!("method={}: expected trap, gear or be", other.unwrap_or("")),
-                    ))
+                        format!(
+                            "method={other}: expected trap, gear or be (also trapezoidal, gear2, bdf2, euler){}",
+                            suggest(other, METHODS)
+                                .map(|s| format!("; did you mean '{s}'?"))
+                                .unwrap_or_default()
+                        ),
+                    ));
                 }
             }
         }
@@ -466,10 +583,24 @@ fn apply_option(
             }
         }
         n if IGNORED_OPTIONS.contains(&n) => {}
-        _ => warnings.push(format!(
-            "line {}: option '{}' is not known to rcfsim and is ignored",
+        n if SPICE_OPTIONS.contains(&n) => warnings.push(format!(
+            "line {}: option '{}' is a SPICE option rcfsim does not implement; ignored",
             item.span.line, item.name
         )),
+        _ => {
+            let known = OPTIONS.iter().chain(&IGNORED_OPTIONS).chain(&SPICE_OPTIONS).copied();
+            return Err(at(
+                item.span,
+                format!(
+                    "unknown option '{}'{}: rcfsim's options are {}",
+                    item.name,
+                    suggest(&item.name, known)
+                        .map(|s| format!(", did you mean '{s}'?"))
+                        .unwrap_or_default(),
+                    OPTIONS.join(", ")
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -488,10 +619,77 @@ struct Elab<'d> {
     tstop: f64,
     /// Subcircuits being expanded (recursion check).
     stack: Vec<String>,
+    /// Every subcircuit definition, nested ones too, by lower-case name
+    /// (the first in the deck's order when a name is defined in two
+    /// subcircuits' bodies).
+    subckts: HashMap<String, &'d Subckt>,
+    /// The flattened size of each definition met so far, by [`key`].
+    flat: HashMap<usize, Flat<'d>>,
 }
 
 /// How node names map inside a subcircuit instance.
 type NodeMap = HashMap<String, String>;
+
+/// Deepest nesting of subcircuit instances (a top-level `X` line is level
+/// 1). ngspice expands instances in at most 21 passes and reports "infinite
+/// subckt recursion" beyond that (`MAXNEST` in `src/frontend/subckt.c`).
+pub const MAX_SUBCKT_DEPTH: usize = 100;
+
+/// Most elements a deck may hold after its subcircuits are flattened.
+pub const MAX_ELEMENTS: usize = 1_000_000;
+
+/// One subcircuit instance being expanded (the deck's top level is the
+/// first): where in its body expansion stands, its parameters, its name
+/// prefix and how its port names map to the nodes outside.
+struct Frame<'d> {
+    body: &'d [Statement],
+    next: usize,
+    scope: Rc<Scope<'static>>,
+    prefix: String,
+    nodes: NodeMap,
+}
+
+/// A subcircuit definition flattened, counted without expanding it.
+#[derive(Clone, Copy)]
+struct Flat<'d> {
+    /// Elements, instances of other subcircuits counted by their own size
+    /// (saturating: a tree of 2^64 elements is `u64::MAX`).
+    size: u64,
+    /// Levels of instances, this one included: 1 without `X` lines.
+    height: usize,
+    /// The instance (and its subcircuit) below which the deepest level is.
+    deepest: Option<(&'d Element, &'d Subckt)>,
+}
+
+/// A definition's identity (its address in the deck).
+fn key(sub: &Subckt) -> usize {
+    sub as *const Subckt as usize
+}
+
+/// Every `.subckt`, nested ones too, in the deck's order (a definition
+/// before those in its body); the first of a name wins.
+fn index_subckts<'d>(body: &'d [Statement], index: &mut HashMap<String, &'d Subckt>) {
+    for st in body {
+        if let Statement::Subckt(s) = st {
+            index.entry(s.name.to_ascii_lowercase()).or_insert(s);
+            index_subckts(&s.body, index);
+        }
+    }
+}
+
+/// A chain of subcircuit names, the middle left out when it is long.
+fn abbreviate(path: &[String]) -> String {
+    if path.len() <= 6 {
+        return path.join(" -> ");
+    }
+    let n = path.len();
+    format!(
+        "{} -> … ({} more) … -> {}",
+        path[..3].join(" -> "),
+        n - 5,
+        path[n - 2..].join(" -> ")
+    )
+}
 
 fn letter_name(c: char) -> &'static str {
     match c {
@@ -511,16 +709,46 @@ fn letter_name(c: char) -> &'static str {
 }
 
 impl<'d> Elab<'d> {
-    fn statements(
-        &mut self,
-        body: &'d [Statement],
-        scope: &Scope<'_>,
-        prefix: &str,
-        nodes: &NodeMap,
-    ) -> Result<(), DeckError> {
-        for st in body {
-            if let Statement::Element(el) = st {
-                self.element(el, scope, prefix, nodes)?;
+    /// Elaborate `body` (the deck's top level) and every subcircuit
+    /// instance in it, depth first in the order written. The instances
+    /// being expanded are [`Frame`]s on a stack of this function's, not on
+    /// the call stack: the nesting depth costs heap, never native stack.
+    fn expand(&mut self, body: &'d [Statement], scope: Rc<Scope<'static>>) -> Result<(), DeckError> {
+        let mut frames = vec![Frame {
+            body,
+            next: 0,
+            scope,
+            prefix: String::new(),
+            nodes: NodeMap::new(),
+        }];
+        while let Some(top) = frames.last_mut() {
+            let Some(st) = top.body.get(top.next) else {
+                frames.pop();
+                // The top level has no entry on the subcircuit stack.
+                if !frames.is_empty() {
+                    self.stack.pop();
+                }
+                continue;
+            };
+            top.next += 1;
+            let Statement::Element(el) = st else { continue };
+            let top = &frames[frames.len() - 1];
+            if el.letter() == 'x' {
+                let frame = self.instance(el, &top.scope, &top.prefix, &top.nodes)?;
+                frames.push(frame);
+            } else {
+                if self.circuit.component_count() >= MAX_ELEMENTS {
+                    return Err(at(
+                        el.span,
+                        format!(
+                            "'{}' is element {} of the deck: rcfsim elaborates at most {MAX_ELEMENTS} elements \
+                             (after flattening)",
+                            el.name,
+                            MAX_ELEMENTS + 1
+                        ),
+                    ));
+                }
+                self.element(el, &top.scope, &top.prefix, &top.nodes)?;
             }
         }
         Ok(())
@@ -588,17 +816,55 @@ impl<'d> Elab<'d> {
         };
         match letter {
             'R' | 'C' | 'L' => {
-                need(2, "two nodes")?;
-                let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
-                ];
                 let info = match letter {
                     'R' => Resistor::DESCRIPTOR,
                     'C' => Capacitor::DESCRIPTOR,
                     _ => Inductor::DESCRIPTOR,
                 };
                 let main = info.params[0].name;
+                let main_given = rest
+                    .iter()
+                    .any(|a| matches!(a, Arg::Pair(p) if info.params[0].matches(&p.key)));
+                // `R1 a 1k`: the word after one node reads as a value, not
+                // as a second node.
+                let value_like = |v: &Value| match v.kind {
+                    ValueKind::Expr(_) => true,
+                    ValueKind::Number(_) => !v.text.bytes().all(|b| b.is_ascii_digit()),
+                    _ => false,
+                };
+                let nodes_given = if pos.len() == 2 && !main_given && value_like(pos[1]) {
+                    1
+                } else {
+                    pos.len()
+                };
+                if nodes_given < 2 {
+                    return Err(at(
+                        el.span,
+                        format!(
+                            "{}{}",
+                            node_count_message(&el.name, info, nodes_given),
+                            if nodes_given == 1 && pos.len() == 2 {
+                                format!(" ('{}' reads as the value)", pos[1].source_text())
+                            } else {
+                                String::new()
+                            }
+                        ),
+                    ));
+                }
+                if pos.len() == 2 && !main_given {
+                    return Err(at(
+                        el.span,
+                        format!(
+                            "component '{name}': parameter '{main}' is required: expected {} {} {} VALUE \
+                             (or {main}=VALUE)",
+                            el.name, pos[0].text, pos[1].text
+                        ),
+                    ));
+                }
+                let n = [
+                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
+                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                ];
                 let mut given: Vec<(String, f64)> = Vec::new();
                 if let Some(v) = pos.get(2) {
                     given.push((main.to_string(), self.eval(v, scope, main)?));
@@ -738,7 +1004,11 @@ impl<'d> Elab<'d> {
                 let s = Switch::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
                 self.add(s, &n, el.span)
             }
-            'X' => self.instance(el, &name, &pos, &rest, scope, prefix, nodes),
+            // Expanded by `Elab::expand`, which never hands one here.
+            'X' => Err(at(
+                el.span,
+                format!("'{}': a subcircuit instance is expanded, not built", el.name),
+            )),
             'A' => self.a_element(el, &name, &pos, &rest, scope, prefix, nodes),
             other => Err(at(
                 el.span,
@@ -1051,17 +1321,18 @@ impl<'d> Elab<'d> {
         Ok(w)
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The frame of subcircuit instance `el`, standing in `scope` under
+    /// `prefix` with the node map `nodes`, once its nodes, parameters and
+    /// size are checked.
     fn instance(
         &mut self,
         el: &'d Element,
-        name: &str,
-        pos: &[&Value],
-        rest: &[&Arg],
-        scope: &Scope<'_>,
+        scope: &Rc<Scope<'static>>,
         prefix: &str,
         nodes: &NodeMap,
-    ) -> Result<(), DeckError> {
+    ) -> Result<Frame<'d>, DeckError> {
+        let name = self.scoped(prefix, &el.name);
+        let (pos, rest) = self.split(el);
         let Some((sub_v, node_vs)) = pos.split_last() else {
             return Err(at(el.span, format!("'{}' needs nodes and a subcircuit name", el.name)));
         };
@@ -1090,6 +1361,7 @@ impl<'d> Elab<'d> {
                 ),
             ));
         }
+        self.check_size(el, sub)?;
         let mut map = NodeMap::new();
         for (port, v) in sub.ports.iter().zip(node_vs) {
             let actual = self.node(&v.text, v.span, prefix, nodes);
@@ -1097,9 +1369,9 @@ impl<'d> Elab<'d> {
         }
         // Parameters: the instance's values (evaluated where it stands),
         // then the definition's defaults (evaluated inside).
-        let mut child = scope.child();
+        let mut child = Scope::shared_child(scope);
         let mut given = Vec::new();
-        for a in rest {
+        for a in &rest {
             match a {
                 Arg::Pair(p) => {
                     if !sub.params.iter().any(|d| d.name.eq_ignore_ascii_case(&p.key)) {
@@ -1139,26 +1411,140 @@ impl<'d> Elab<'d> {
             }
         }
         self.stack.push(sub.name.clone());
-        let r = self.statements(&sub.body, &child, name, &map);
-        self.stack.pop();
-        r
+        Ok(Frame {
+            body: &sub.body,
+            next: 0,
+            scope: Rc::new(child),
+            prefix: name,
+            nodes: map,
+        })
     }
 
-    fn find_subckt(&self, v: &Value) -> Result<&'d Subckt, DeckError> {
-        fn find_in<'a>(body: &'a [Statement], name: &str) -> Option<&'a Subckt> {
-            for st in body {
-                if let Statement::Subckt(s) = st {
-                    if s.name.eq_ignore_ascii_case(name) {
-                        return Some(s);
+    /// Instance `el` of `sub` at the current nesting depth: an error when
+    /// the instances below it would nest deeper than [`MAX_SUBCKT_DEPTH`]
+    /// (located at the instance line that does), or when its elements, with
+    /// those elaborated before, would exceed [`MAX_ELEMENTS`]. Both from the
+    /// definitions alone, before anything is expanded.
+    fn check_size(&mut self, el: &'d Element, sub: &'d Subckt) -> Result<(), DeckError> {
+        let level = self.stack.len() + 1;
+        let flat = self.flat(sub);
+        if level - 1 + flat.height > MAX_SUBCKT_DEPTH {
+            // Follow the deepest branch to the instance at the first level
+            // too many.
+            let (mut inst, mut def, mut path) = (el, sub, self.stack.clone());
+            path.push(def.name.clone());
+            while path.len() <= MAX_SUBCKT_DEPTH {
+                let Some((e, s)) = self.flat.get(&key(def)).and_then(|f| f.deepest) else {
+                    break;
+                };
+                (inst, def) = (e, s);
+                path.push(def.name.clone());
+            }
+            return Err(at(
+                inst.span,
+                format!(
+                    "'{}' is at level {} of nested subcircuit instances ({}): rcfsim expands at most \
+                     {MAX_SUBCKT_DEPTH} levels",
+                    inst.name,
+                    path.len(),
+                    abbreviate(&path)
+                ),
+            ));
+        }
+        let before = self.circuit.component_count() as u64;
+        if before.saturating_add(flat.size) > MAX_ELEMENTS as u64 {
+            let size = if flat.size == u64::MAX {
+                format!("more than {}", u64::MAX)
+            } else {
+                flat.size.to_string()
+            };
+            let before = if before > 0 {
+                format!(" ({before} elaborated before it)")
+            } else {
+                String::new()
+            };
+            return Err(at(
+                el.span,
+                format!(
+                    "'{}' (subcircuit '{}') flattens to {size} elements{before}: rcfsim elaborates at most \
+                     {MAX_ELEMENTS} elements after flattening",
+                    el.name, sub.name
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The size and depth of `sub` flattened, from its definition and
+    /// those it instantiates (memoised; an explicit stack, no recursion).
+    /// An instance that does not resolve, or that closes a loop, counts
+    /// for nothing here: the expansion reports it.
+    fn flat(&mut self, sub: &'d Subckt) -> Flat<'d> {
+        let mut work: Vec<(&'d Subckt, bool)> = vec![(sub, false)];
+        let mut on_path: HashSet<usize> = HashSet::new();
+        while let Some((s, children_done)) = work.pop() {
+            let k = key(s);
+            if children_done {
+                let mut f = Flat {
+                    size: 0,
+                    height: 1,
+                    deepest: None,
+                };
+                for (el, child) in self.instances(s) {
+                    match child.and_then(|c| self.flat.get(&key(c)).map(|f| (c, f))) {
+                        Some((c, cf)) => {
+                            f.size = f.size.saturating_add(cf.size);
+                            if cf.height + 1 > f.height {
+                                f.height = cf.height + 1;
+                                f.deepest = Some((el, c));
+                            }
+                        }
+                        None if el.letter() == 'x' => {}
+                        None => f.size = f.size.saturating_add(1),
                     }
-                    if let Some(x) = find_in(&s.body, name) {
-                        return Some(x);
+                }
+                on_path.remove(&k);
+                self.flat.insert(k, f);
+                continue;
+            }
+            if self.flat.contains_key(&k) || !on_path.insert(k) {
+                continue;
+            }
+            work.push((s, true));
+            for (_, child) in self.instances(s) {
+                if let Some(c) = child {
+                    if !self.flat.contains_key(&key(c)) && !on_path.contains(&key(c)) {
+                        work.push((c, false));
                     }
                 }
             }
-            None
         }
-        find_in(&self.deck.statements, &v.text).ok_or_else(|| {
+        self.flat.get(&key(sub)).copied().unwrap_or(Flat {
+            size: 0,
+            height: 1,
+            deepest: None,
+        })
+    }
+
+    /// The elements of `sub`'s body, each with the subcircuit it
+    /// instantiates (`None` for other elements and unresolved instances).
+    fn instances(&self, sub: &'d Subckt) -> Vec<(&'d Element, Option<&'d Subckt>)> {
+        sub.body
+            .iter()
+            .filter_map(|st| match st {
+                Statement::Element(el) if el.letter() == 'x' => {
+                    let (pos, _) = self.split(el);
+                    let target = pos.last().and_then(|v| self.subckts.get(&v.lower()).copied());
+                    Some((el, target))
+                }
+                Statement::Element(el) => Some((el, None)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn find_subckt(&self, v: &Value) -> Result<&'d Subckt, DeckError> {
+        self.subckts.get(&v.lower()).copied().ok_or_else(|| {
             let names: Vec<&str> = self.deck.subckts().map(|s| s.name.as_str()).collect();
             at(
                 v.span,
@@ -1273,6 +1659,21 @@ impl<'d> Elab<'d> {
         self.comp_spans.push(el.span);
         Ok(())
     }
+}
+
+/// `'R1' (resistor) has 2 terminals (p n), but 1 node was given: expected
+/// R1 NODE NODE VALUE`: the node-count error of a SPICE letter with a fixed
+/// number of terminals and a value.
+fn node_count_message(element: &str, info: &Descriptor, given: usize) -> String {
+    let names: Vec<&str> = info.terminals.iter().map(|t| t.name).collect();
+    format!(
+        "'{element}' ({}) has {} terminals ({}), but {given} node{} given: expected {element} {} VALUE",
+        info.type_name,
+        names.len(),
+        names.join(" "),
+        if given == 1 { " was" } else { "s were" },
+        vec!["NODE"; names.len()].join(" "),
+    )
 }
 
 /// The node-count error of an `A` element: the terminals present with the

@@ -5,7 +5,8 @@ use crate::deck::ParamDef;
 use crate::error::ParseError;
 use crate::expr::EvalError;
 use std::borrow::Cow;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::rc::Rc;
 
 /// Parameter values visible at one level, over an optional enclosing
 /// scope. Names are case-insensitive (kept in ASCII lower case); a name
@@ -22,16 +23,53 @@ use std::collections::BTreeMap;
 /// assert_eq!(instance.get("VDD"), Some(12.0));
 /// assert_eq!(global.get("r"), Some(1e3));
 /// ```
+///
+/// An instance's scope either borrows its parent ([`Scope::child`]) or
+/// shares it ([`Scope::shared_child`]): the elaborator keeps the scopes of
+/// the subcircuit instances it is expanding on a heap stack of its own,
+/// not on the call stack.
 #[derive(Debug, Clone, Default)]
 pub struct Scope<'p> {
     vars: BTreeMap<String, f64>,
-    parent: Option<&'p Scope<'p>>,
+    parent: Parent<'p>,
+}
+
+/// Where a [`Scope`]'s lookups go on to.
+#[derive(Debug, Clone, Default)]
+enum Parent<'p> {
+    /// The outermost scope.
+    #[default]
+    None,
+    /// A borrowed enclosing scope.
+    Borrowed(&'p Scope<'p>),
+    /// A shared enclosing scope.
+    Shared(Rc<Scope<'static>>),
 }
 
 impl Scope<'static> {
     /// An empty outermost scope.
     pub fn new() -> Self {
         Scope::default()
+    }
+
+    /// An empty scope whose lookups fall back to `parent`, which it shares.
+    ///
+    /// ```
+    /// use rcfsim_netlist::Scope;
+    /// use std::rc::Rc;
+    /// let mut global = Scope::new();
+    /// global.set("vdd", 12.0);
+    /// let global = Rc::new(global);
+    /// let mut instance = Scope::shared_child(&global);
+    /// instance.set("r", 50.0);
+    /// assert_eq!(instance.get("vdd"), Some(12.0));
+    /// assert_eq!(instance.parent().and_then(|p| p.get("r")), None);
+    /// ```
+    pub fn shared_child(parent: &Rc<Scope<'static>>) -> Scope<'static> {
+        Scope {
+            vars: BTreeMap::new(),
+            parent: Parent::Shared(Rc::clone(parent)),
+        }
     }
 }
 
@@ -40,13 +78,17 @@ impl<'p> Scope<'p> {
     pub fn child(&self) -> Scope<'_> {
         Scope {
             vars: BTreeMap::new(),
-            parent: Some(self),
+            parent: Parent::Borrowed(self),
         }
     }
 
     /// The enclosing scope.
     pub fn parent(&self) -> Option<&Scope<'p>> {
-        self.parent
+        match &self.parent {
+            Parent::None => None,
+            Parent::Borrowed(p) => Some(p),
+            Parent::Shared(p) => Some(p),
+        }
     }
 
     /// Define or redefine `name` at this level.
@@ -66,7 +108,7 @@ impl<'p> Scope<'p> {
             if let Some(&v) = s.vars.get(key.as_ref()) {
                 return Some(v);
             }
-            scope = s.parent;
+            scope = s.parent();
         }
         None
     }
@@ -87,7 +129,7 @@ impl<'p> Scope<'p> {
         let mut scope = Some(self);
         while let Some(s) = scope {
             names.extend(s.local_names());
-            scope = s.parent;
+            scope = s.parent();
         }
         names.sort_unstable();
         names.dedup();
@@ -103,43 +145,93 @@ impl<'p> Scope<'p> {
     /// else to this scope and its parents; a definition that refers to
     /// itself, directly or not, is a [`EvalError::Cycle`]. Errors are
     /// located at the offending definition's value.
+    ///
+    /// The work is linear in the size of the definitions (plus a sort):
+    /// each definition is evaluated once, in dependency order: by its level
+    /// (1 for one that refers to no other definition of the list, else one
+    /// more than the highest level it refers to), then by its place in the
+    /// list. When several definitions fail, the first in that order is
+    /// reported; a cycle only once every definition outside it is evaluated.
     pub fn define_all<'d>(&mut self, defs: impl IntoIterator<Item = &'d ParamDef>) -> Result<(), ParseError> {
-        let mut pending: Vec<&ParamDef> = Vec::new();
+        // The last definition of each name, in the order of the list.
+        let mut last: HashMap<String, usize> = HashMap::new();
+        let mut all: Vec<&ParamDef> = Vec::new();
         for def in defs {
-            pending.retain(|p| !p.name.eq_ignore_ascii_case(&def.name));
-            pending.push(def);
+            last.insert(def.name.to_ascii_lowercase(), all.len());
+            all.push(def);
         }
-        while !pending.is_empty() {
-            let names: Vec<String> = pending.iter().map(|d| d.name.to_ascii_lowercase()).collect();
-            let (ready, waiting): (Vec<&ParamDef>, Vec<&ParamDef>) = pending
-                .into_iter()
-                .partition(|d| d.expr.params().iter().all(|p| !names.iter().any(|n| n == p)));
-            if ready.is_empty() {
-                return Err(cycle(&waiting));
+        let defs: Vec<&ParamDef> = all
+            .iter()
+            .enumerate()
+            .filter(|(k, d)| last.get(&d.name.to_ascii_lowercase()) == Some(k))
+            .map(|(_, d)| *d)
+            .collect();
+        let index: HashMap<String, usize> = defs
+            .iter()
+            .enumerate()
+            .map(|(k, d)| (d.name.to_ascii_lowercase(), k))
+            .collect();
+        // Kahn's algorithm over "refers to": `waiting[k]` counts the
+        // definitions of the list that `k` still waits for, `users[j]` the
+        // definitions that refer to `j`.
+        let mut waiting = vec![0usize; defs.len()];
+        let mut users: Vec<Vec<usize>> = vec![Vec::new(); defs.len()];
+        for (k, d) in defs.iter().enumerate() {
+            for p in d.expr.params() {
+                if let Some(&j) = index.get(p) {
+                    waiting[k] += 1;
+                    users[j].push(k);
+                }
             }
-            for def in ready {
-                let value = def.expr.eval(self).map_err(|e| e.at(def.value_span))?;
-                self.set(&def.name, value);
+        }
+        let mut level = vec![0usize; defs.len()];
+        let mut ready: Vec<usize> = (0..defs.len()).filter(|&k| waiting[k] == 0).collect();
+        let mut order: Vec<usize> = Vec::with_capacity(defs.len());
+        while let Some(j) = ready.pop() {
+            order.push(j);
+            for &k in &users[j] {
+                level[k] = level[k].max(level[j] + 1);
+                waiting[k] -= 1;
+                if waiting[k] == 0 {
+                    ready.push(k);
+                }
             }
-            pending = waiting;
+        }
+        order.sort_unstable_by_key(|&k| (level[k], k));
+        for &k in &order {
+            let def = defs[k];
+            let value = def.expr.eval(self).map_err(|e| e.at(def.value_span))?;
+            self.set(&def.name, value);
+        }
+        if order.len() < defs.len() {
+            let stuck: Vec<&ParamDef> = (0..defs.len()).filter(|&k| waiting[k] > 0).map(|k| defs[k]).collect();
+            return Err(cycle(&stuck));
         }
         Ok(())
     }
 }
 
-/// The cycle among `pending`, each of which refers to another of them.
+/// The cycle among `pending`, each of which refers to another of them
+/// (linear in their size: a 4,000-long cycle is found as fast as a short one).
 fn cycle(pending: &[&ParamDef]) -> ParseError {
-    let find = |name: &str| pending.iter().position(|d| d.name.eq_ignore_ascii_case(name));
+    let index: HashMap<String, usize> = pending
+        .iter()
+        .enumerate()
+        .map(|(k, d)| (d.name.to_ascii_lowercase(), k))
+        .collect();
+    // Where each definition is on the path, once visited.
+    let mut on_path: Vec<Option<usize>> = vec![None; pending.len()];
     let mut path = vec![0];
+    on_path[0] = Some(0);
     let mut current = 0;
     loop {
         let next = pending[current]
             .expr
             .params()
             .into_iter()
-            .find_map(&find)
+            .find_map(|p| index.get(p).copied())
             .unwrap_or(current);
-        if let Some(k) = path.iter().position(|&i| i == next) {
+        if let Some(k) = on_path[next] {
             let names = path[k..]
                 .iter()
                 .chain([&next])
@@ -147,6 +239,7 @@ fn cycle(pending: &[&ParamDef]) -> ParseError {
                 .collect();
             return EvalError::Cycle { names }.at(pending[next].value_span);
         }
+        on_path[next] = Some(path.len());
         path.push(next);
         current = next;
     }
@@ -193,6 +286,20 @@ mod tests {
         assert!(inst.defines("g") && !global.defines("g"));
         assert_eq!(inst.names(), ["g", "r", "vdd"]);
         assert!(inst.parent().is_some());
+    }
+
+    #[test]
+    fn errors_come_in_dependency_order() {
+        // `b` waits for `c`; `x` needs nothing and fails first: the order
+        // of the rounds of the resolution before it was made linear.
+        let e = Scope::new()
+            .define_all(&defs(&[("b", "c / 0"), ("x", "1 / 0"), ("c", "1")]))
+            .unwrap_err();
+        assert_eq!(e.span().unwrap().line, 2, "{e}");
+        // A later definition of a name replaces the earlier one everywhere.
+        let mut s = Scope::new();
+        s.define_all(&defs(&[("a", "1"), ("b", "a * 10"), ("a", "2")])).unwrap();
+        assert_eq!(s.get("b"), Some(20.0));
     }
 
     #[test]

@@ -4,9 +4,30 @@
 //! (`rcfsim_netlist::names`); the core only resolves what is already
 //! taken apart.
 
+use crate::error::SimError;
+use crate::group::Components;
 use crate::matrix::Unknown;
 use crate::record::{Column, Probe};
-use crate::sim::{Simulator, UnknownKind};
+use crate::sim::{Simulator, UnknownInfo, UnknownKind};
+
+/// The error for column `c` holding a value that is not finite at `time`:
+/// named as written, with the node or the component it reads.
+pub(crate) fn non_finite_output(time: f64, c: &Column, unknowns: &[UnknownInfo], comps: &Components) -> SimError {
+    let label = |u: Unknown| {
+        unknowns
+            .get(u.0 as usize)
+            .map_or_else(|| "the reference".to_string(), |i| i.label.clone())
+    };
+    let what = match c.probe {
+        Probe::Unknown(u) => label(u),
+        Probe::Difference(a, b) => format!("{} minus {}", label(a), label(b)),
+        Probe::Quantity { component, .. } => format!("a quantity of component '{}'", comps.get(component).name()),
+    };
+    SimError::NonFinite {
+        time,
+        unknown: format!("output '{}' ({what})", c.name),
+    }
+}
 
 /// Why a column lookup failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -85,9 +106,13 @@ impl Simulator {
     pub fn internal_column(&self, name: &str) -> Result<Column, LookupError> {
         let lower = name.to_ascii_lowercase();
         let i = self
-            .unknowns
-            .iter()
-            .position(|u| u.name == lower)
+            .unknown_names
+            .find(
+                self.unknowns.len(),
+                |i| Some(self.unknowns[i].name.as_str()),
+                &lower,
+                true,
+            )
             .ok_or_else(|| LookupError::NoUnknown(lower.clone()))?;
         Ok(Column {
             name: lower,

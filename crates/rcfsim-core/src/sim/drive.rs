@@ -10,10 +10,11 @@ use crate::error::SimError;
 use crate::fpenv::FlushSubnormals;
 use crate::integrate::{Coeffs, Method};
 use crate::record::{Column, Sink};
+use crate::sim::columns::non_finite_output;
 use crate::sim::grid::Grid;
 use crate::sim::ledger::Ledger;
 use crate::sim::newton::Point;
-use crate::sim::step::{Rules, STEP_AIM};
+use crate::sim::step::{Rules, Stall, STEP_AIM};
 use crate::sim::{Simulator, Stats, Stepping, TranSpec};
 
 impl Simulator {
@@ -46,12 +47,15 @@ impl Simulator {
         }
         sink.begin(cols)?;
         self.rec.begin(cols.len());
-        self.rec
-            .eval(cols, &self.sol.view(self.time, self.times[0], Mode::Tran), &self.comps);
+        let v = self.sol.view(self.time, self.times[0], Mode::Tran);
+        if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
+            return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
+        }
         if spec.start <= 0.0 {
             sink.row(0.0, self.rec.row())?;
         }
         self.rec.push(0.0);
+        self.stall = Stall::default();
         match spec.stepping {
             Stepping::Fixed => self.run_fixed(spec, cols, sink)?,
             Stepping::Adaptive => self.run_adaptive(spec, cols, sink)?,
@@ -134,6 +138,7 @@ impl Simulator {
             event_tol: self.opts.event_tol * h_nom,
             lte: false,
             too_small: "Newton failures or events closer than the minimum step",
+            h_nom,
         };
         self.rec.grid(spec.step, spec.start, spec.stop, snap);
         // The step grid k·h_nom from the step counter (never accumulated).
@@ -229,6 +234,7 @@ impl Simulator {
             event_tol: self.opts.event_tol * spec.step.min(tmax),
             lte: true,
             too_small: "truncation error, Newton failures or events",
+            h_nom: tmax.min(spec.step),
         };
         self.rec.grid(spec.step, spec.start, spec.stop, snap);
         let mut h = tmax.min(spec.step) / 10.0;
@@ -255,7 +261,8 @@ impl Simulator {
             let taken = self.take_step(t, &mut target, &mut at_bp, cda, &rules, cols)?;
             // Outputs in (t, target] by interpolation.
             self.rec.push(target);
-            self.rec.write_interpolated(target, last_disc_t, sink)?;
+            let names = (cols, &self.unknowns[..], &self.comps);
+            self.rec.write_interpolated(target, last_disc_t, sink, names)?;
             t = target;
             cda = cda.saturating_sub(1);
             // error ∝ h^(order+1): grow towards the step that meets STEP_AIM.

@@ -149,7 +149,7 @@ pub(crate) fn within_tolerance(new: &[f64], old: &[f64], abstol: &[f64], reltol:
 
 /// `Σ v·0` over `v`: 0 when every value is finite, NaN otherwise (a sum in
 /// eight independent lanes, which vectorises).
-fn all_finite_probe(v: &[f64]) -> f64 {
+pub(super) fn all_finite_probe(v: &[f64]) -> f64 {
     let mut acc = [0.0f64; 8];
     let mut chunks = v.chunks_exact(8);
     for c in &mut chunks {

@@ -11,7 +11,10 @@ use crate::component::View;
 use crate::error::SimError;
 use crate::group::Components;
 use crate::record::{eval, Column, Sink};
+use crate::sim::columns::non_finite_output;
 use crate::sim::grid::Grid;
+use crate::sim::newton::all_finite_probe;
+use crate::sim::UnknownInfo;
 
 /// Probe values and output times of a transient run.
 #[derive(Debug, Default)]
@@ -63,11 +66,24 @@ impl Recorder {
         &self.row
     }
 
-    /// Evaluate the probes at the solution `v`.
-    pub fn eval(&mut self, cols: &[Column], v: &View<'_>, comps: &Components) {
+    /// Evaluate the probes at the solution `v`. A value that is not finite
+    /// (a quantity that divides by a vanishing mass, say, while the
+    /// unknowns stay finite) is an error: the index of the first such
+    /// column.
+    pub fn eval(&mut self, cols: &[Column], v: &View<'_>, comps: &Components) -> Result<(), usize> {
         for (b, c) in self.row.iter_mut().zip(cols) {
             *b = eval(&c.probe, v, comps);
         }
+        self.check_row()
+    }
+
+    /// The index of the row's first value that is not finite, if any (a
+    /// vectorised test, then the search).
+    fn check_row(&self) -> Result<(), usize> {
+        if all_finite_probe(&self.row).is_finite() {
+            return Ok(());
+        }
+        Err(self.row.iter().position(|v| !v.is_finite()).unwrap_or(0))
     }
 
     /// Keep the present row as the accepted point at `t`.
@@ -107,8 +123,16 @@ impl Recorder {
     }
 
     /// After an accepted step to `t_new` (pushed with [`Recorder::push`]):
-    /// write every output time in `(t, t_new]`, interpolated.
-    pub fn write_interpolated(&mut self, t_new: f64, last_disc_t: f64, sink: &mut dyn Sink) -> Result<(), SimError> {
+    /// write every output time in `(t, t_new]`, interpolated; a value
+    /// that is not finite (an interpolation that overflowed) is an error
+    /// naming the column.
+    pub fn write_interpolated(
+        &mut self,
+        t_new: f64,
+        last_disc_t: f64,
+        sink: &mut dyn Sink,
+        (cols, unknowns, comps): (&[Column], &[UnknownInfo], &Components),
+    ) -> Result<(), SimError> {
         loop {
             let t_out = self.t_k;
             let tol = Grid::tol(self.snap, t_out);
@@ -117,6 +141,9 @@ impl Recorder {
             }
             if t_out >= self.start - tol {
                 self.interpolate(t_out.min(self.stop), last_disc_t);
+                if let Err(k) = self.check_row() {
+                    return Err(non_finite_output(t_out.min(self.stop), &cols[k], unknowns, comps));
+                }
                 sink.row(t_out.min(self.stop), &self.row)?;
             }
             self.advance();
@@ -209,10 +236,11 @@ mod tests {
         let mut r = recorded(&[0.0]);
         r.grid(0.1, 0.15, 0.45, 1e-12);
         let mut sink = MemorySink::default();
+        let (cols, comps): (Vec<Column>, _) = (Vec::new(), Components::default());
         for t in [0.13, 0.32, 0.5] {
             r.row.copy_from_slice(&[2.0 - t + 3.0 * t * t, 1.0 + 4.0 * t]);
             r.push(t);
-            r.write_interpolated(t, 0.0, &mut sink).unwrap();
+            r.write_interpolated(t, 0.0, &mut sink, (&cols, &[], &comps)).unwrap();
         }
         let want_t = [0.2, 0.3, 0.4];
         assert_eq!(sink.time.len(), want_t.len(), "{:?}", sink.time);

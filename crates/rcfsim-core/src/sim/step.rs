@@ -1,7 +1,9 @@
 //! One transient step, the same for both drivers: Newton at the target
 //! time, retried at ⅛ of the step when it fails; events located inside the
 //! step and the step redone onto them; the truncation-error test (adaptive
-//! stepping); then the accepted point recorded and committed.
+//! stepping); then the accepted point recorded and committed. A run of
+//! accepted steps that events or Newton failures keep cutting to a sliver
+//! of the nominal step is stopped as making no progress ([`Stall`]).
 
 use crate::component::{Accept, Mode};
 use crate::error::SimError;
@@ -9,6 +11,7 @@ use crate::group::Components;
 use crate::instance::Instance;
 use crate::integrate::Coeffs;
 use crate::record::Column;
+use crate::sim::columns::non_finite_output;
 use crate::sim::newton::{Fail, Point};
 use crate::sim::Simulator;
 
@@ -18,6 +21,71 @@ pub(super) const STEP_AIM: f64 = 0.5;
 
 /// Attempts to land on one event before the step is accepted as it is.
 const EVENT_RETRIES: usize = 50;
+
+/// Consecutive stalled steps (see [`STALL_FRACTION`]) after which the run
+/// is stopped as making no progress.
+pub(crate) const STALL_STEPS: usize = 10_000;
+
+/// An accepted step is stalled when something cut it short — an event
+/// redone onto, a Newton failure, a discrete state switched at its start,
+/// a discontinuity reported on accepting it — and it is shorter than this
+/// fraction of the nominal step (100 event tolerances at the default
+/// `event_tol`). [`STALL_STEPS`] of them in a row advance the time by
+/// less than one nominal step: a state switching back and forth at every
+/// step (chattering), which would otherwise crawl on for ever above the
+/// minimum step.
+pub(crate) const STALL_FRACTION: f64 = 1e-4;
+
+/// What cut a step short.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Blame {
+    /// An event, a switch at the step's start or a discontinuity reported
+    /// by this component.
+    Event(usize),
+    /// A Newton failure, worst at this unknown (and failing this
+    /// component's own test, if that was the reason).
+    Newton(usize, Option<usize>),
+}
+
+/// The watch over consecutive stalled steps: how many, since when, and
+/// which cause cut most of them (a majority vote, in constant memory).
+#[derive(Debug, Default)]
+pub(super) struct Stall {
+    steps: usize,
+    since: f64,
+    candidate: Option<Blame>,
+    votes: usize,
+}
+
+impl Stall {
+    /// After a step from `t` of length `h` accepted: count it when it was
+    /// cut short (`blame`) to less than `below`, else start again. Returns
+    /// the cause to blame once [`STALL_STEPS`] steps in a row stalled.
+    fn record(&mut self, t: f64, h: f64, below: f64, blame: Option<Blame>) -> Option<Blame> {
+        let Some(b) = blame.filter(|_| h < below) else {
+            self.steps = 0;
+            return None;
+        };
+        if self.steps == 0 {
+            self.since = t;
+            self.votes = 0;
+        }
+        self.steps += 1;
+        if self.votes == 0 {
+            self.candidate = Some(b);
+        }
+        if self.candidate == Some(b) {
+            self.votes += 1;
+        } else {
+            self.votes -= 1;
+        }
+        if self.steps >= STALL_STEPS {
+            self.candidate
+        } else {
+            None
+        }
+    }
+}
 
 /// The components with each optional hook, so that the driver calls only
 /// those (a large linear circuit pays nothing for hooks it does not use).
@@ -59,6 +127,8 @@ pub(super) struct Rules {
     pub lte: bool,
     /// What a step below `hmin` is blamed on.
     pub too_small: &'static str,
+    /// The nominal step ([`STALL_FRACTION`] of it is a stalled step).
+    pub h_nom: f64,
 }
 
 /// An accepted step.
@@ -75,6 +145,14 @@ pub(super) struct Taken {
     pub newton_cut: Option<f64>,
 }
 
+/// An event found inside a step.
+struct Event {
+    /// When (clamped to the step).
+    time: f64,
+    /// The component that reported it first.
+    component: usize,
+}
+
 /// What the driver does with a step after looking for events in it.
 enum EventRedo {
     /// No event inside: keep it.
@@ -85,13 +163,21 @@ enum EventRedo {
     Same,
 }
 
+/// The location of an event: what to do with the step, and whom to blame.
+struct Located {
+    redo: EventRedo,
+    /// The component whose event (or switched state) cut the step.
+    blame: Option<usize>,
+}
+
 impl Simulator {
     /// Step from the accepted point at `t` to `target`, until a step is
     /// accepted: a Newton failure cuts the step to ⅛ (`at_bp` cleared, as
     /// the step no longer ends on its breakpoint), an event inside moves
     /// `target` onto it, a truncation error above the tolerance shrinks it.
     /// The accepted point's probes are evaluated into the recorder, then
-    /// the components accept it. `target` is where the step ended.
+    /// the components accept it. `target` is where the step ended. Fails
+    /// when the step made no progress ([`Stall`]).
     pub(super) fn take_step(
         &mut self,
         t: f64,
@@ -104,6 +190,7 @@ impl Simulator {
         let method = self.opts.method;
         let mut event_retries = 0;
         let mut newton_cut = None;
+        let mut blame: Option<Blame> = None;
         loop {
             let mut h = *target - t;
             if let Some(h_nom) = rules.nominal {
@@ -129,6 +216,9 @@ impl Simulator {
                     if h / 8.0 < rules.hmin {
                         return Err(self.fail(f, *target));
                     }
+                    if let Fail::NoConv { worst, component, .. } = f {
+                        blame = Some(Blame::Newton(worst, component));
+                    }
                     self.sol.restore_prev();
                     newton_cut = Some(h / 8.0);
                     *target = t + h / 8.0;
@@ -137,7 +227,11 @@ impl Simulator {
                 }
                 Err(f) => return Err(self.fail(f, *target)),
             }
-            match self.locate_event(*target, t, rules.event_tol, rules.hmin, &mut event_retries) {
+            let located = self.locate_event(*target, t, rules.event_tol, rules.hmin, &mut event_retries);
+            if let Some(c) = located.blame {
+                blame = Some(Blame::Event(c));
+            }
+            match located.redo {
                 EventRedo::Accept => {}
                 EventRedo::Same => continue,
                 EventRedo::To(te) => {
@@ -162,9 +256,18 @@ impl Simulator {
                     continue;
                 }
             }
-            self.rec
-                .eval(cols, &self.sol.view(self.time, self.times[0], Mode::Tran), &self.comps);
+            let v = self.sol.view(self.time, self.times[0], Mode::Tran);
+            if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
+                return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
+            }
             let disc = self.accept(h);
+            if let Some(c) = disc {
+                blame = blame.or(Some(Blame::Event(c)));
+            }
+            if let Some(b) = self.stall.record(t, h, STALL_FRACTION * rules.h_nom, blame) {
+                return Err(self.no_progress(b, rules.h_nom));
+            }
+            let disc = disc.is_some();
             return Ok(Taken {
                 h,
                 order: coeffs.order,
@@ -233,45 +336,64 @@ impl Simulator {
     }
 
     /// The earliest event the components report in the step just solved,
-    /// clamped to the step.
-    fn event_time(&self, t_new: f64, t_prev: f64) -> Option<f64> {
+    /// clamped to the step, and the first component to report it.
+    fn event_time(&self, t_new: f64, t_prev: f64) -> Option<Event> {
         if self.hooks.events.is_empty() {
             return None;
         }
         let v = self.sol.view(t_new, t_prev, Mode::Tran);
-        let mut te: Option<f64> = None;
+        let mut first: Option<Event> = None;
         for &i in &self.hooks.events {
             if let Some(t) = self.comps.get(i).event_time(&v) {
                 let t = t.clamp(t_prev, t_new);
-                te = Some(te.map_or(t, |e: f64| e.min(t)));
+                if first.as_ref().is_none_or(|e| t < e.time) {
+                    first = Some(Event { time: t, component: i });
+                }
             }
         }
-        te
+        first
     }
 
     /// After a step to `target` from `t` solved: does a component report
     /// an event inside it? Then the step is redone, ending just past the
     /// event (`To`), or, for an event at its very start, from the switched
     /// state (`Same`); `Accept` otherwise (or after 50 attempts). The
-    /// solution is restored to the step's start for a redo.
-    fn locate_event(&mut self, target: f64, t: f64, tol: f64, hmin: f64, retries: &mut usize) -> EventRedo {
-        let Some(te) = self.event_time(target, t) else {
-            return EventRedo::Accept;
+    /// solution is restored to the step's start for a redo. The blame is
+    /// the component whose event cut the step (none for an event at the
+    /// step's end).
+    fn locate_event(&mut self, target: f64, t: f64, tol: f64, hmin: f64, retries: &mut usize) -> Located {
+        let accept = |blame| Located {
+            redo: EventRedo::Accept,
+            blame,
         };
-        if te >= target - tol || *retries >= EVENT_RETRIES {
-            return EventRedo::Accept;
+        let Some(ev) = self.event_time(target, t) else {
+            return accept(None);
+        };
+        let te = ev.time;
+        if te >= target - tol {
+            return accept(None);
+        }
+        let blame = Some(ev.component);
+        if *retries >= EVENT_RETRIES {
+            return accept(blame);
         }
         self.stats.rejected_event += 1;
         *retries += 1;
         if te - t > hmin {
             self.sol.restore_prev();
-            return EventRedo::To((te + 0.5 * tol).min(target));
+            return Located {
+                redo: EventRedo::To((te + 0.5 * tol).min(target)),
+                blame,
+            };
         }
-        if self.switch_at_step_start(target, t) {
+        if let Some(c) = self.switch_at_step_start(target, t) {
             self.sol.restore_prev();
-            return EventRedo::Same;
+            return Located {
+                redo: EventRedo::Same,
+                blame: Some(c),
+            };
         }
-        EventRedo::Accept
+        accept(blame)
     }
 
     /// An event located at the very start of the step just tried (the
@@ -279,14 +401,17 @@ impl Simulator {
     /// limit exactly on a grid point): the discrete state changes at `t_prev`
     /// itself. The event components settle their state to the one the
     /// trial solution calls for ([`Component::settle`]); if any changed, the
-    /// step is redone from a discontinuity. Returns whether it changed.
-    fn switch_at_step_start(&mut self, t_new: f64, t_prev: f64) -> bool {
+    /// step is redone from a discontinuity. Returns the first component
+    /// that changed, if any.
+    fn switch_at_step_start(&mut self, t_new: f64, t_prev: f64) -> Option<usize> {
         let v = self.sol.view(t_new, t_prev, Mode::Tran);
-        let mut changed = false;
+        let mut changed = None;
         for &i in &self.hooks.events {
-            changed |= self.comps.get_mut(i).settle(&v);
+            if self.comps.get_mut(i).settle(&v) {
+                changed = changed.or(Some(i));
+            }
         }
-        if changed {
+        if changed.is_some() {
             self.newton.discrete_state_changed();
             self.depth = 1;
             self.stats.events += 1;
@@ -296,9 +421,9 @@ impl Simulator {
 
     /// Accept the present solution at `self.time` after a step of `h`: the
     /// ledger advances, components accept (a switch toggles), the states
-    /// rotate and the solution becomes the previous one. Returns whether a
-    /// component reported a discontinuity.
-    fn accept(&mut self, h: f64) -> bool {
+    /// rotate and the solution becomes the previous one. Returns the first
+    /// component that reported a discontinuity, if any.
+    fn accept(&mut self, h: f64) -> Option<usize> {
         let v = self.sol.view(self.time, self.times[0], Mode::Tran);
         if self.opts.energy {
             self.ledger.advance(&self.comps, &v, h);
@@ -307,10 +432,13 @@ impl Simulator {
             view: v,
             discontinuity: false,
         };
+        let mut disc = None;
         for &i in &self.hooks.accept {
             self.comps.get_mut(i).accept(&mut a);
+            if a.discontinuity && disc.is_none() {
+                disc = Some(i);
+            }
         }
-        let disc = a.discontinuity;
         self.sol.store.rotate();
         self.sol.x_prev.copy_from_slice(&self.sol.x);
         self.times = [self.time, self.times[0], self.times[1], self.times[2]];
@@ -319,11 +447,77 @@ impl Simulator {
         self.stats.accepted += 1;
         self.stats.min_step = self.stats.min_step.min(h);
         self.stats.max_step = self.stats.max_step.max(h);
-        if disc {
+        if disc.is_some() {
             self.stats.events += 1;
             self.newton.discrete_state_changed();
             self.depth = 1;
         }
         disc
+    }
+
+    /// The error for a run of stalled steps, blamed on `b`, at the present
+    /// time.
+    fn no_progress(&self, b: Blame, h_nom: f64) -> SimError {
+        let comp = |c: usize| format!("component '{}'", self.comps.get(c).name());
+        let culprit = match b {
+            Blame::Event(c) => format!("{} is chattering: its events", comp(c)),
+            Blame::Newton(u, c) => {
+                let at = self
+                    .unknowns
+                    .get(u)
+                    .map_or_else(|| "-".to_string(), |u| u.label.clone());
+                match c {
+                    Some(c) => format!("Newton failures ({}, worst at {at})", comp(c)),
+                    None => format!("Newton failures (worst at {at})"),
+                }
+            }
+        };
+        SimError::NoProgress {
+            time: self.time,
+            since: self.stall.since,
+            steps: self.stall.steps,
+            fraction: STALL_FRACTION,
+            step: h_nom,
+            culprit,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Blame, Stall, STALL_FRACTION, STALL_STEPS};
+
+    /// The rule: STALL_STEPS consecutive accepted steps, each cut short and
+    /// shorter than STALL_FRACTION of the nominal step, blamed on the cause
+    /// of most of them; a step of normal length or one that nothing cut
+    /// starts the count again.
+    #[test]
+    fn stalled_steps_in_a_row_stop_the_run() {
+        let below = STALL_FRACTION;
+        let short = 0.1 * below;
+        let (relay, pid) = (Some(Blame::Event(3)), Some(Blame::Newton(7, None)));
+        let mut s = Stall::default();
+        let mut t = 0.0;
+        let mut step = |s: &mut Stall, h: f64, b: Option<Blame>| {
+            let r = s.record(t, h, below, b);
+            t += h;
+            (r, t)
+        };
+        // Interrupted once by a step nothing cut, once by a long cut step.
+        for k in 0..STALL_STEPS - 1 {
+            assert_eq!(step(&mut s, short, if k % 3 == 0 { pid } else { relay }).0, None);
+        }
+        assert_eq!(step(&mut s, short, None).0, None);
+        for _ in 0..STALL_STEPS - 1 {
+            assert_eq!(step(&mut s, short, relay).0, None);
+        }
+        let (r, since) = step(&mut s, below, relay);
+        assert_eq!(r, None, "not shorter than the fraction");
+        // Then a full run: two thirds of it the relay's.
+        for k in 0..STALL_STEPS - 1 {
+            assert_eq!(step(&mut s, short, if k % 3 == 0 { pid } else { relay }).0, None);
+        }
+        assert_eq!(step(&mut s, short, pid).0, relay);
+        assert_eq!((s.steps, s.since), (STALL_STEPS, since));
     }
 }

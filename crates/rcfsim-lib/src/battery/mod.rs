@@ -45,7 +45,8 @@
 //! from an accepted SOC outside [0, 1] (the battery was run past empty or
 //! past full) ends the run as a numerical-domain failure naming the battery
 //! and the time (exit 1), rather than extrapolating the OCV and resistance
-//! tables into a flat line; `soc_unbounded=1` allows it.
+//! tables into a flat line (1e-6 of slack for a charger's overshoot at
+//! full); `soc_unbounded=1` allows it.
 //!
 //! At the operating point the battery holds its initial SOC `soc0` and
 //! temperature `t0` (the state a test starts from), like a capacitor's
@@ -364,6 +365,10 @@ impl Battery {
     }
 }
 
+/// How far outside [0, 1] an accepted SOC may be before the run ends (a
+/// CV charge holding the cell at full overshoots 1 by integration error).
+const SOC_SLACK: f64 = 1e-6;
+
 impl Component for Battery {
     type Wiring = BatteryWiring;
     const HOOKS: Hooks<Self> = Hooks {
@@ -458,9 +463,10 @@ impl Component for Battery {
         let (p, n, a, iu, v1u, qu, tu) = (w.p, w.n, w.amb, w.i, w.v1, w.soc, w.temp);
         let mode = l.mode();
         if mode == Mode::Tran && !self.s.soc_unbounded {
-            // The last accepted SOC left [0, 1]: the model is past its range.
+            // The last accepted SOC left [0, 1] (beyond what rounding and a
+            // charger's overshoot at full leave: 1e-6): past the model's range.
             let soc = l.x_prev(qu);
-            if !(0.0..=1.0).contains(&soc) {
+            if !(-SOC_SLACK..=1.0 + SOC_SLACK).contains(&soc) {
                 let state = if soc < 0.0 { "empty" } else { "full" };
                 return Err(ComponentError(format!(
                     "state of charge {soc:.6} left [0, 1]: the battery is {state} \
