@@ -5,7 +5,9 @@ mod common;
 
 mod absurd_output_sizes_are_refused;
 mod dense_solver_through_event_steps;
+mod hopeless_newton_runs_end;
 mod interrupted_run_leaves_no_partial_file;
+mod long_runs_are_announced;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;

@@ -101,6 +101,41 @@ impl Circuit {
             }
         }
 
+        // Without UIC the operating point needs a DC path from every node:
+        // an island joined to the rest only by capacitive branches
+        // (capacitors, heat capacitors, inertias to a free node) has no
+        // defined potential. ngspice quietly adds GMIN; Xyce refuses.
+        if !opts.uic {
+            let mut dsu = Dsu::new(n + 1);
+            for (ci, bs) in branches.iter().enumerate() {
+                for b in bs
+                    .iter()
+                    .filter(|b| !matches!(b.kind, BranchKind::ThroughSource | BranchKind::Capacitive))
+                {
+                    dsu.union(node_of(ci, b.a), node_of(ci, b.b));
+                }
+            }
+            if let Some(first) = (0..n).find(|&i| dsu.find(i) != dsu.find(g)) {
+                let group = dsu.find(first);
+                let island: Vec<usize> = (0..n).filter(|&i| dsu.find(i) == group).collect();
+                let mut caps: Vec<String> = Vec::new();
+                for (ci, bs) in branches.iter().enumerate() {
+                    for b in bs.iter().filter(|b| b.kind == BranchKind::Capacitive) {
+                        let (ra, rb) = (dsu.find(node_of(ci, b.a)), dsu.find(node_of(ci, b.b)));
+                        let name = self.comps[ci].name();
+                        if (ra == group) != (rb == group) && !caps.iter().any(|c| c == name) {
+                            caps.push(name.to_string());
+                        }
+                    }
+                }
+                return Err(BuildError::NoDcPath {
+                    node: self.nodes[first].name.clone(),
+                    nodes: quoted_list(island.iter().map(|&i| self.nodes[i].name.as_str())),
+                    capacitors: quoted_list(caps.iter().map(String::as_str)),
+                });
+            }
+        }
+
         // Under UIC, a cut-set of inductors and through sources fixes the
         // inductor currents: their initial conditions would contradict KCL.
         if opts.uic {
@@ -157,5 +192,17 @@ impl Circuit {
             kind: what.to_string(),
             candidates: names.join(", "),
         }
+    }
+}
+
+/// `'a', 'b' and 'c'`, or the first five and how many more.
+fn quoted_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let names: Vec<&str> = names.collect();
+    let shown: Vec<String> = names.iter().take(5).map(|n| format!("'{n}'")).collect();
+    match names.len() {
+        0 => String::new(),
+        1 => shown[0].clone(),
+        2..=5 => format!("{} and {}", shown[..shown.len() - 1].join(", "), shown[shown.len() - 1]),
+        k => format!("{} and {} more", shown.join(", "), k - 5),
     }
 }

@@ -81,6 +81,21 @@ pub enum BuildError {
         /// Its terminal connections, `component.terminal`.
         connections: String,
     },
+    /// Nodes that reach the reference only through capacitive branches:
+    /// their operating point is undetermined.
+    #[error(
+        "no DC path to the reference node 0 from {nodes}: only through the capacitive branches of \
+         {capacitors}, open at the operating point (expected a resistive path, or UIC on the .tran line to \
+         start from initial conditions)"
+    )]
+    NoDcPath {
+        /// The first node of the island (the error is located at it).
+        node: String,
+        /// The island's nodes, quoted (abbreviated beyond a few).
+        nodes: String,
+        /// The capacitive components that connect it to the rest.
+        capacitors: String,
+    },
     /// A loop of ideal across sources.
     #[error("'{component}' closes a loop of {kind} (among: {candidates})")]
     SourceLoop {
@@ -182,15 +197,15 @@ pub enum SimError {
     /// step of a long run to a sliver of the nominal step (a state
     /// switching back and forth, `formulation.md` §7, "No progress").
     #[error(
-        "no progress at t = {time:e} s: {culprit} cut {steps} consecutive steps since t = {since:e} s to less \
-         than {fraction:e} of the nominal step ({step:e} s)"
+        "no progress at t = {time:e} s: {culprit} cut {steps} steps since t = {since:e} s, with no step between \
+         them of {fraction:e} of the nominal step ({step:e} s) or more"
     )]
     NoProgress {
         /// Simulation time.
         time: f64,
         /// When the run of stalled steps began.
         since: f64,
-        /// How many stalled steps in a row.
+        /// How many stalled steps.
         steps: usize,
         /// A stalled step is shorter than this fraction of the nominal one.
         fraction: f64,

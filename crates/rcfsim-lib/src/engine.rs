@@ -445,7 +445,13 @@ impl Component for Engine {
         } else {
             BranchKind::ThroughSource
         };
-        vec![Branch::new(0, Branch::REFERENCE, kind)]
+        let mut b = vec![Branch::new(0, Branch::REFERENCE, kind)];
+        // The idle governor, g_idle·(ω_idle − ω) below idle, holds the shaft
+        // at the operating point: a DC path.
+        if self.g_idle > 0.0 {
+            b.push(Branch::new(0, Branch::REFERENCE, BranchKind::Conductive));
+        }
+        b
     }
     fn is_linear(&self) -> bool {
         false

@@ -9,7 +9,7 @@
 //!
 //! The expansion is iterative (the instances being expanded are frames on
 //! a heap stack) and bounded: instances nest at most [`MAX_SUBCKT_DEPTH`]
-//! levels and a deck holds at most [`MAX_ELEMENTS`] elements after
+//! levels and a deck holds at most [`MAX_ELEMENTS`] elements and subcircuit instances after
 //! flattening, both counted from the definitions before an instance is
 //! expanded; a transient needs at most [`MAX_TRAN_STEPS`] steps. Each is an
 //! error at the line that crosses it.
@@ -151,9 +151,9 @@ impl Elaborated {
     /// Attach a build error to the deck line it concerns.
     pub fn locate(&self, e: BuildError) -> DeckError {
         let span = match &e {
-            BuildError::FloatingNode { node, .. } | BuildError::CutSet { node, .. } => {
-                self.node_spans.get(&node.to_ascii_lowercase()).copied()
-            }
+            BuildError::FloatingNode { node, .. }
+            | BuildError::CutSet { node, .. }
+            | BuildError::NoDcPath { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
             BuildError::DomainMismatch { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
             BuildError::SourceLoop { component, .. }
             | BuildError::Reference { component, .. }
@@ -199,6 +199,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         stack: Vec::new(),
         subckts: HashMap::new(),
         flat: HashMap::new(),
+        instances: 0,
     };
     index_subckts(&deck.statements, &mut e.subckts);
     // Analyses first: SPICE's waveform defaults depend on TSTEP and TSTOP.
@@ -625,6 +626,10 @@ struct Elab<'d> {
     subckts: HashMap<String, &'d Subckt>,
     /// The flattened size of each definition met so far, by [`key`].
     flat: HashMap<usize, Flat<'d>>,
+    /// Subcircuit instances expanded so far: each counts towards
+    /// [`MAX_ELEMENTS`] as an element does (a tree of empty subcircuits
+    /// costs a node and a frame per instance).
+    instances: usize,
 }
 
 /// How node names map inside a subcircuit instance.
@@ -1411,6 +1416,7 @@ impl<'d> Elab<'d> {
             }
         }
         self.stack.push(sub.name.clone());
+        self.instances += 1;
         Ok(Frame {
             body: &sub.body,
             next: 0,
@@ -1451,8 +1457,8 @@ impl<'d> Elab<'d> {
                 ),
             ));
         }
-        let before = self.circuit.component_count() as u64;
-        if before.saturating_add(flat.size) > MAX_ELEMENTS as u64 {
+        let before = (self.circuit.component_count() + self.instances) as u64;
+        if before.saturating_add(flat.size).saturating_add(1) > MAX_ELEMENTS as u64 {
             let size = if flat.size == u64::MAX {
                 format!("more than {}", u64::MAX)
             } else {
@@ -1466,8 +1472,8 @@ impl<'d> Elab<'d> {
             return Err(at(
                 el.span,
                 format!(
-                    "'{}' (subcircuit '{}') flattens to {size} elements{before}: rcfsim elaborates at most \
-                     {MAX_ELEMENTS} elements after flattening",
+                    "'{}' (subcircuit '{}') flattens to {size} elements and instances{before}: rcfsim \
+                     elaborates at most {MAX_ELEMENTS} elements and instances after flattening",
                     el.name, sub.name
                 ),
             ));
@@ -1493,7 +1499,8 @@ impl<'d> Elab<'d> {
                 for (el, child) in self.instances(s) {
                     match child.and_then(|c| self.flat.get(&key(c)).map(|f| (c, f))) {
                         Some((c, cf)) => {
-                            f.size = f.size.saturating_add(cf.size);
+                            // The instance itself, then what it expands to.
+                            f.size = f.size.saturating_add(cf.size).saturating_add(1);
                             if cf.height + 1 > f.height {
                                 f.height = cf.height + 1;
                                 f.deepest = Some((el, c));

@@ -35,6 +35,11 @@ pub trait ColumnByName {
     /// The column for `spec`: `v(node)`, `v(a,b)`, `i(name)`,
     /// `name.quantity`, or a bare node name.
     fn column(&self, spec: &str) -> Result<Column, String>;
+
+    /// [`column`](ColumnByName::column) with the netlist's naming rule for
+    /// `A` elements: `veh.speed` names `Aveh` when no component is called
+    /// `veh` (what `.print` and `.meas` items see).
+    fn print_column(&self, item: &str) -> Result<Column, String>;
 }
 
 impl ColumnByName for Simulator {
@@ -78,6 +83,17 @@ impl ColumnByName for Simulator {
         Err(format!(
             "'{spec}' is neither a node, a v(...)/i(...) item nor a component quantity"
         ))
+    }
+
+    fn print_column(&self, item: &str) -> Result<Column, String> {
+        let lower = item.to_ascii_lowercase();
+        if let Some((c, q)) = lower.split_once('.') {
+            let prefixed = format!("a{c}");
+            if !c.contains('(') && self.component_index(c).is_none() && self.component_index(&prefixed).is_some() {
+                return self.column(&format!("{prefixed}.{q}"));
+            }
+        }
+        self.column(item)
     }
 }
 

@@ -95,13 +95,20 @@ fn thousands_of_nested_instances_are_an_error_not_a_stack_overflow() {
 /// comes from the definitions (memoised), so it is immediate.
 #[test]
 fn an_exponential_tree_is_an_error_before_it_is_expanded() {
+    // An instance counts as one, with what it expands to: s(1) = 1 resistor,
+    // s(k) = 2·(s(k−1) + 1), so s(k) = 3·2^(k−1) − 2.
     let e = err(&tree(40));
+    let s40 = 3 * (1u64 << 39) - 2;
     assert!(
-        e.contains("'X1' (subcircuit 't40') flattens to 549755813888 elements (1 elaborated before it)"),
+        e.contains(&format!(
+            "'X1' (subcircuit 't40') flattens to {s40} elements and instances (1 elaborated before it)"
+        )),
         "{e}"
     );
     assert!(
-        e.contains(&format!("at most {MAX_ELEMENTS} elements after flattening")),
+        e.contains(&format!(
+            "at most {MAX_ELEMENTS} elements and instances after flattening"
+        )),
         "{e}"
     );
     // 2^100 elements: the count saturates rather than overflows.
@@ -116,7 +123,8 @@ fn an_exponential_tree_is_an_error_before_it_is_expanded() {
 /// elements and those elaborated before it.
 #[test]
 fn the_element_limit_counts_elements_elaborated_before() {
-    // `big` flattens to 1000 × 1000 = 1,000,000 resistors: the limit.
+    // `big` flattens to 1000 × 1000 = 1,000,000 resistors and 1000
+    // instances: beyond the limit.
     let mut text = String::from("limit\n.subckt thousand a\n");
     for k in 0..1000 {
         text += &format!("R{k} a 0 1k\n");
@@ -128,7 +136,10 @@ fn the_element_limit_counts_elements_elaborated_before() {
     text += ".ends\nV1 in 0 DC 1\nR0 in 0 1k\nXbig in big\n.op\n.end\n";
     let e = err(&text);
     assert!(
-        e.starts_with("t.cir:2008:1: 'Xbig' (subcircuit 'big') flattens to 1000000 elements (2 elaborated before it)"),
+        e.starts_with(
+            "t.cir:2008:1: 'Xbig' (subcircuit 'big') flattens to 1001000 elements and instances (2 elaborated \
+             before it)"
+        ),
         "{e}"
     );
 }

@@ -47,25 +47,19 @@ pub(super) enum Blame {
     Newton(usize, Option<usize>),
 }
 
-/// The watch over consecutive stalled steps: how many, since when, and
-/// which cause cut most of them (a majority vote, in constant memory).
+/// A run of stalled steps: how many, since when, and which cause cut most
+/// of them (a majority vote, in constant memory).
 #[derive(Debug, Default)]
-pub(super) struct Stall {
+struct StallRun {
     steps: usize,
     since: f64,
     candidate: Option<Blame>,
     votes: usize,
 }
 
-impl Stall {
-    /// After a step from `t` of length `h` accepted: count it when it was
-    /// cut short (`blame`) to less than `below`, else start again. Returns
-    /// the cause to blame once [`STALL_STEPS`] steps in a row stalled.
-    fn record(&mut self, t: f64, h: f64, below: f64, blame: Option<Blame>) -> Option<Blame> {
-        let Some(b) = blame.filter(|_| h < below) else {
-            self.steps = 0;
-            return None;
-        };
+impl StallRun {
+    /// Count a stalled step from `t` cut by `b`; the count so far.
+    fn push(&mut self, t: f64, b: Blame) -> usize {
         if self.steps == 0 {
             self.since = t;
             self.votes = 0;
@@ -79,11 +73,52 @@ impl Stall {
         } else {
             self.votes -= 1;
         }
-        if self.steps >= STALL_STEPS {
-            self.candidate
+        self.steps
+    }
+}
+
+/// The watch over stalled steps, two rules:
+/// - **chattering**: [`STALL_STEPS`] consecutive steps, each cut short (by
+///   an event, a switch or a Newton failure) and shorter than
+///   [`STALL_FRACTION`] of the nominal step; a step nothing cut starts
+///   again (a switched converter's steps between its edges are not cut);
+/// - **Newton**: [`STALL_STEPS`] steps cut by Newton failures with no step
+///   of [`STALL_FRACTION`] of the nominal one or more between them; the
+///   uncut short steps between them, as the step regrows from each cut,
+///   do not start again (a healthy run's rare failures are followed by a
+///   step of normal length).
+#[derive(Debug, Default)]
+pub(super) struct Stall {
+    chatter: StallRun,
+    newton: StallRun,
+    /// The run that fired.
+    fired: (usize, f64),
+}
+
+impl Stall {
+    /// After a step from `t` of length `h` accepted: count it when it was
+    /// cut short (`blame`) to less than `below`. Returns the cause to blame
+    /// once a rule fires.
+    fn record(&mut self, t: f64, h: f64, below: f64, blame: Option<Blame>) -> Option<Blame> {
+        if h >= below {
+            self.chatter.steps = 0;
+            self.newton.steps = 0;
+            return None;
+        }
+        let Some(b) = blame else {
+            self.chatter.steps = 0;
+            return None;
+        };
+        let newton = matches!(b, Blame::Newton(..));
+        let fired = if self.chatter.push(t, b) >= STALL_STEPS {
+            Some(&self.chatter)
+        } else if newton && self.newton.push(t, b) >= STALL_STEPS {
+            Some(&self.newton)
         } else {
             None
-        }
+        }?;
+        self.fired = (fired.steps, fired.since);
+        fired.candidate
     }
 }
 
@@ -325,6 +360,34 @@ impl Simulator {
         bp
     }
 
+    /// The component whose breakpoints would cost the most steps over
+    /// `[0, stop]`, with their number, exact or estimated: each
+    /// component's breakpoints are walked up to `probe` of them, and a
+    /// walk cut short is extrapolated linearly (a periodic source's rate is
+    /// its first periods' rate). `None` when no component has breakpoints.
+    pub fn busiest_breakpoints(&self, stop: f64, probe: usize) -> Option<(usize, f64)> {
+        let mut busiest: Option<(usize, f64)> = None;
+        for &i in &self.hooks.breakpoints {
+            let c = self.comps.get(i);
+            let (mut t, mut n) = (0.0_f64, 0usize);
+            while n < probe {
+                match c.next_breakpoint(t) {
+                    Some(b) if b > t && b <= stop => (t, n) = (b, n + 1),
+                    _ => break,
+                }
+            }
+            let count = if n == probe && t > 0.0 && t < stop {
+                n as f64 * stop / t
+            } else {
+                n as f64
+            };
+            if busiest.is_none_or(|(_, m)| count > m) {
+                busiest = Some((i, count));
+            }
+        }
+        busiest
+    }
+
     /// The largest next step the components allow (∞ if none limits it).
     pub(super) fn comps_max_step(&self) -> f64 {
         let v = self.view();
@@ -474,8 +537,8 @@ impl Simulator {
         };
         SimError::NoProgress {
             time: self.time,
-            since: self.stall.since,
-            steps: self.stall.steps,
+            since: self.stall.fired.1,
+            steps: self.stall.fired.0,
             fraction: STALL_FRACTION,
             step: h_nom,
             culprit,
@@ -487,10 +550,10 @@ impl Simulator {
 mod tests {
     use super::{Blame, Stall, STALL_FRACTION, STALL_STEPS};
 
-    /// The rule: STALL_STEPS consecutive accepted steps, each cut short and
-    /// shorter than STALL_FRACTION of the nominal step, blamed on the cause
-    /// of most of them; a step of normal length or one that nothing cut
-    /// starts the count again.
+    /// The chattering rule: STALL_STEPS consecutive accepted steps, each cut
+    /// short and shorter than STALL_FRACTION of the nominal step, blamed on
+    /// the cause of most of them; a step of normal length or one that
+    /// nothing cut starts the count again.
     #[test]
     fn stalled_steps_in_a_row_stop_the_run() {
         let below = STALL_FRACTION;
@@ -503,7 +566,8 @@ mod tests {
             t += h;
             (r, t)
         };
-        // Interrupted once by a step nothing cut, once by a long cut step.
+        // Interrupted once by a step nothing cut, once by a long cut step
+        // (the Newton failures among them, a third, never reach the count).
         for k in 0..STALL_STEPS - 1 {
             assert_eq!(step(&mut s, short, if k % 3 == 0 { pid } else { relay }).0, None);
         }
@@ -518,6 +582,38 @@ mod tests {
             assert_eq!(step(&mut s, short, if k % 3 == 0 { pid } else { relay }).0, None);
         }
         assert_eq!(step(&mut s, short, pid).0, relay);
-        assert_eq!((s.steps, s.since), (STALL_STEPS, since));
+        assert_eq!(s.fired, (STALL_STEPS, since));
+    }
+
+    /// The Newton rule: STALL_STEPS Newton-cut steps with only short steps
+    /// between them (the step regrowing after each cut, not cut itself)
+    /// stop the run; one step of normal length starts again.
+    #[test]
+    fn newton_failures_between_short_steps_stop_the_run() {
+        let below = STALL_FRACTION;
+        let short = 0.1 * below;
+        let cut = Some(Blame::Newton(5, Some(2)));
+        let mut s = Stall::default();
+        let mut t = 0.0;
+        let mut step = |s: &mut Stall, h: f64, b: Option<Blame>| {
+            let r = s.record(t, h, below, b);
+            t += h;
+            (r, t)
+        };
+        // A cut, then two regrowing steps nothing cut: all short.
+        for _ in 0..STALL_STEPS - 1 {
+            assert_eq!(step(&mut s, short, cut).0, None);
+            assert_eq!(step(&mut s, short, None).0, None);
+            assert_eq!(step(&mut s, 2.0 * short, None).0, None);
+        }
+        // A step of normal length: the count starts again.
+        assert_eq!(step(&mut s, below, None).0, None);
+        let (_, since) = step(&mut s, short, None);
+        for _ in 0..STALL_STEPS - 1 {
+            assert_eq!(step(&mut s, short, cut).0, None);
+            assert_eq!(step(&mut s, short, None).0, None);
+        }
+        assert_eq!(step(&mut s, short, cut).0, cut);
+        assert_eq!(s.fired, (STALL_STEPS, since));
     }
 }

@@ -169,10 +169,15 @@ impl Component for DcMachine {
         } else {
             BranchKind::Inductive
         };
-        vec![
+        // The shaft: its inertia, and its viscous friction b·ω, a DC path.
+        let mut b = vec![
             Branch::new(0, 1, armature),
             Branch::new(2, Branch::REFERENCE, BranchKind::Capacitive),
-        ]
+        ];
+        if self.b > 0.0 {
+            b.push(Branch::new(2, Branch::REFERENCE, BranchKind::Conductive));
+        }
+        b
     }
     fn setup(&self, s: &mut Setup<'_>) -> Result<DcMachineWiring, BuildError> {
         let (p, n, w, i) = (s.terminal(0), s.terminal(1), s.terminal(2), s.internal(0));

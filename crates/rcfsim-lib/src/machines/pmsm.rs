@@ -265,12 +265,17 @@ impl Component for Pmsm {
     fn topology(&self) -> Vec<Branch> {
         // The DC side draws a controlled current; the shaft has its inertia;
         // the current outputs are driven; the commands are only read.
-        vec![
+        // Viscous friction b·ω is a DC path for the shaft.
+        let mut b = vec![
             Branch::new(0, 1, BranchKind::ThroughSource),
             Branch::new(2, Branch::REFERENCE, BranchKind::Capacitive),
             Branch::new(5, Branch::REFERENCE, BranchKind::AcrossSource),
             Branch::new(6, Branch::REFERENCE, BranchKind::AcrossSource),
-        ]
+        ];
+        if self.b > 0.0 {
+            b.push(Branch::new(2, Branch::REFERENCE, BranchKind::Conductive));
+        }
+        b
     }
     fn is_linear(&self) -> bool {
         false
