@@ -5,7 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rcfsim_core::error::SimError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::record::{Column, Sink};
-use rcfsim_core::sim::{Simulator, TranSpec};
+use rcfsim_core::sim::Simulator;
 use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
 use rcfsim_netlist::names::ColumnByName;
@@ -166,7 +166,7 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         cols
     };
     if let Some((t, span)) = &el.analyses.tran {
-        let long = step_count(&sim, t)
+        let long = elaborate::step_count(&sim, t)
             .map_err(|message| Failure::Input(DeckError::At { span: *span, message }.render(&map)))?;
         if !ov.quiet {
             let size = output_size_warning(t.step, t.start, t.stop, columns.len() + 1);
@@ -181,53 +181,6 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         columns,
         map,
     })
-}
-
-/// Runs of more steps than this are announced by a warning before the
-/// run: ten million steps of a small circuit take minutes, of the bus hours.
-pub const LONG_RUN_STEPS: f64 = 1e7;
-
-/// Breakpoints walked per component to estimate their number.
-const BREAKPOINT_PROBE: usize = 10_000;
-
-/// The steps a transient takes at most: TSTOP over the smaller of TSTEP and
-/// TMAX, plus one for every breakpoint of the busiest component (each edge
-/// of a PULSE forces a step onto it). More than
-/// [`MAX_TRAN_STEPS`](elaborate::MAX_TRAN_STEPS) is bad input (the message
-/// names the component whose breakpoints cost them); more than
-/// [`LONG_RUN_STEPS`] gives the warning returned.
-pub fn step_count(sim: &Simulator, t: &TranSpec) -> Result<Option<String>, String> {
-    let (h, which) = match t.max_step {
-        Some(m) if m < t.step => (m, "TMAX"),
-        _ => (t.step, "TSTEP"),
-    };
-    let grid = t.stop / h;
-    let busiest = sim.busiest_breakpoints(t.stop, BREAKPOINT_PROBE);
-    let edges = busiest.map_or(0.0, |(_, n)| n);
-    let steps = grid + edges;
-    let why = match busiest {
-        Some((i, n)) if n > grid => format!(
-            "'{}' has about {n:.3e} breakpoints up to TSTOP = {:e} s, a step each, over the {grid:.3e} steps of \
-             TSTOP / {which}",
-            sim.component(i).name(),
-            t.stop
-        ),
-        _ => format!("TSTOP / {which} = {:e} / {h:e} = {grid:.3e} steps", t.stop),
-    };
-    if steps > elaborate::MAX_TRAN_STEPS {
-        return Err(format!(
-            "{why}: rcfsim runs at most {:e} steps; expected a shorter TSTOP or a slower source",
-            elaborate::MAX_TRAN_STEPS
-        ));
-    }
-    Ok((steps > LONG_RUN_STEPS).then(|| {
-        let all = if edges > 0.0 {
-            format!(", {steps:.3e} in all")
-        } else {
-            String::new()
-        };
-        format!("{why}{all}: a long run (minutes to hours at a fixed step)")
-    }))
 }
 
 /// Results of more values than this (rows × columns) are announced by a
@@ -359,6 +312,13 @@ pub fn run(
         sink.set_meta("title", serde_json::json!(p.deck.title));
         sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
         let r = simulate(&mut p, &mut *sink, quiet);
+        let ringing = p.sim.ringing_warning();
+        if let (Some(w), false) = (&ringing, quiet) {
+            eprintln!("warning: {}: {w}", deck.display());
+        }
+        if let Some(w) = ringing {
+            sink.set_meta("warnings", serde_json::json!([w]));
+        }
         if let Ok(stats) = &r {
             for (k, v) in stats {
                 sink.set_meta(k, v.clone());

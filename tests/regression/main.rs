@@ -12,5 +12,6 @@ mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;
 mod thermal_sources_outside_energy_ledger;
+mod trapezoidal_ringing_is_reported;
 mod uic_start_is_consistent;
 mod wide_print_lookups_are_not_quadratic;

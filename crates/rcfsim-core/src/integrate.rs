@@ -406,6 +406,15 @@ impl StateStore {
         self.q[self.lv(level)][id.0 as usize]
     }
 
+    /// Set the present and the last accepted value and rate of a state
+    /// (for tests of what reads them).
+    #[cfg(test)]
+    pub(crate) fn set_for_test(&mut self, id: StateId, q0: f64, qd0: f64, q1: f64, qd1: f64) {
+        let (l0, l1, d0, d1) = (self.lv(0), self.lv(1), self.dlv(0), self.dlv(1));
+        let i = id.0 as usize;
+        (self.q[l0][i], self.q[l1][i], self.qd[d0][i], self.qd[d1][i]) = (q0, q1, qd0, qd1);
+    }
+
     /// The derivative at `level` (0 = present, 1 = last accepted).
     #[inline]
     pub fn qdot(&self, id: StateId, level: usize) -> f64 {

@@ -43,6 +43,7 @@ mod names;
 mod newton;
 mod op;
 mod recorder;
+mod ringing;
 mod step;
 #[cfg(test)]
 mod testkit;
@@ -59,10 +60,12 @@ use crate::record::{eval, Column};
 use names::NameIndex;
 use newton::{Fail, Newton, Point};
 use recorder::Recorder;
+use ringing::RingWatch;
 use step::{Hooks, Stall};
 
 pub use columns::LookupError;
 pub use ledger::{ComponentEnergy, Ledger};
+pub use ringing::Ringing;
 
 /// Solver options (SPICE's `.options`).
 #[derive(Debug, Clone)]
@@ -313,6 +316,8 @@ pub struct Simulator {
     rec: Recorder,
     /// The watch for steps that make no progress.
     stall: Stall,
+    /// The watch for trapezoidal ringing.
+    ring: RingWatch,
     /// Lookups of nodes, components and unknowns by name.
     node_names: NameIndex,
     comp_names: NameIndex,
@@ -363,6 +368,7 @@ impl Simulator {
             ledger: Ledger::default(),
             rec: Recorder::default(),
             stall: Stall::default(),
+            ring: RingWatch::default(),
             node_names: NameIndex::default(),
             comp_names: NameIndex::default(),
             unknown_names: NameIndex::default(),

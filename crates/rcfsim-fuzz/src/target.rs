@@ -283,6 +283,13 @@ pub fn run_observed(
             return fail(Stage::Build, e, &map, notes);
         }
     };
+    // `rcfsim run`'s step estimate: a deck of more than 10⁹ steps is bad
+    // input at its `.tran` line (breakpoints counted), not a run.
+    if let Some((spec, span)) = &el.analyses.tran {
+        if let Err(message) = elaborate::step_count(&sim, spec) {
+            return fail(Stage::Build, DeckError::At { span: *span, message }, &map, notes);
+        }
+    }
     enter(Phase::Outputs);
     for (node, v, _) in &el.ics {
         match sim.node(node) {

@@ -25,7 +25,7 @@ use rcfsim_core::error::BuildError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::linsolve::SolverKind;
 use rcfsim_core::param::ParamValues;
-use rcfsim_core::sim::{Options, Stepping, TranSpec};
+use rcfsim_core::sim::{Options, Simulator, Stepping, TranSpec};
 use rcfsim_core::suggest::suggest;
 use rcfsim_core::Circuit;
 use rcfsim_lib::electrical::basic::{Capacitor, Coupling, Inductor, Resistor};
@@ -350,6 +350,53 @@ pub fn check_step_count(spec: &TranSpec) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// Runs of more steps than this are announced by a warning before the
+/// run: ten million steps of a small circuit take minutes, of the bus hours.
+pub const LONG_RUN_STEPS: f64 = 1e7;
+
+/// Breakpoints walked per component to estimate their number.
+const BREAKPOINT_PROBE: usize = 10_000;
+
+/// The steps a transient takes at most: TSTOP over the smaller of TSTEP and
+/// TMAX, plus one for every breakpoint of the busiest component (each edge
+/// of a PULSE forces a step onto it). More than
+/// [`MAX_TRAN_STEPS`] is bad input (the message
+/// names the component whose breakpoints cost them); more than
+/// [`LONG_RUN_STEPS`] gives the warning returned.
+pub fn step_count(sim: &Simulator, t: &TranSpec) -> Result<Option<String>, String> {
+    let (h, which) = match t.max_step {
+        Some(m) if m < t.step => (m, "TMAX"),
+        _ => (t.step, "TSTEP"),
+    };
+    let grid = t.stop / h;
+    let busiest = sim.busiest_breakpoints(t.stop, BREAKPOINT_PROBE);
+    let edges = busiest.map_or(0.0, |(_, n)| n);
+    let steps = grid + edges;
+    let why = match busiest {
+        Some((i, n)) if n > grid => format!(
+            "'{}' has about {n:.3e} breakpoints up to TSTOP = {:e} s, a step each, over the {grid:.3e} steps of \
+             TSTOP / {which}",
+            sim.component(i).name(),
+            t.stop
+        ),
+        _ => format!("TSTOP / {which} = {:e} / {h:e} = {grid:.3e} steps", t.stop),
+    };
+    if steps > MAX_TRAN_STEPS {
+        return Err(format!(
+            "{why}: rcfsim runs at most {:e} steps; expected a shorter TSTOP or a slower source",
+            MAX_TRAN_STEPS
+        ));
+    }
+    Ok((steps > LONG_RUN_STEPS).then(|| {
+        let all = if edges > 0.0 {
+            format!(", {steps:.3e} in all")
+        } else {
+            String::new()
+        };
+        format!("{why}{all}: a long run (minutes to hours at a fixed step)")
+    }))
 }
 
 /// Two `.model`s, or two `.subckt`s in one scope, of one name; a port

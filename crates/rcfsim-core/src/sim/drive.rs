@@ -14,6 +14,7 @@ use crate::sim::columns::non_finite_output;
 use crate::sim::grid::Grid;
 use crate::sim::ledger::Ledger;
 use crate::sim::newton::Point;
+use crate::sim::ringing::RingWatch;
 use crate::sim::step::{Rules, Stall, STEP_AIM};
 use crate::sim::{Simulator, Stats, Stepping, TranSpec};
 
@@ -56,6 +57,11 @@ impl Simulator {
         }
         self.rec.push(0.0);
         self.stall = Stall::default();
+        self.ring = if self.opts.method == Method::Trapezoidal {
+            RingWatch::new(self.sol.store.len())
+        } else {
+            RingWatch::default()
+        };
         match spec.stepping {
             Stepping::Fixed => self.run_fixed(spec, cols, sink)?,
             Stepping::Adaptive => self.run_adaptive(spec, cols, sink)?,

@@ -9,7 +9,7 @@ use crate::component::{Accept, Mode};
 use crate::error::SimError;
 use crate::group::Components;
 use crate::instance::Instance;
-use crate::integrate::Coeffs;
+use crate::integrate::{Coeffs, Method};
 use crate::record::Column;
 use crate::sim::columns::non_finite_output;
 use crate::sim::newton::{Fail, Point};
@@ -295,7 +295,7 @@ impl Simulator {
             if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
                 return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
             }
-            let disc = self.accept(h);
+            let disc = self.accept(h, coeffs.order);
             if let Some(c) = disc {
                 blame = blame.or(Some(Blame::Event(c)));
             }
@@ -486,7 +486,9 @@ impl Simulator {
     /// ledger advances, components accept (a switch toggles), the states
     /// rotate and the solution becomes the previous one. Returns the first
     /// component that reported a discontinuity, if any.
-    fn accept(&mut self, h: f64) -> Option<usize> {
+    fn accept(&mut self, h: f64, order: usize) -> Option<usize> {
+        let trapezoidal = order == 2 && self.opts.method == Method::Trapezoidal;
+        self.ring.observe(&self.sol.store, trapezoidal, self.times[0], h);
         let v = self.sol.view(self.time, self.times[0], Mode::Tran);
         if self.opts.energy {
             self.ledger.advance(&self.comps, &v, h);
