@@ -11,6 +11,7 @@ mod long_runs_are_announced;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
 mod reused_factorisation_history;
+mod runs_are_bit_identical;
 mod thermal_sources_outside_energy_ledger;
 mod trapezoidal_ringing_is_reported;
 mod uic_start_is_consistent;
