@@ -5,10 +5,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rcfsim_core::error::SimError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::record::{Column, Sink};
-use rcfsim_core::sim::Simulator;
+use rcfsim_core::sim::{Compare, Side, Simulator, StopWhen};
 use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
 use rcfsim_netlist::names::ColumnByName;
+use rcfsim_netlist::study::{Comparison, StopOperand};
 use rcfsim_netlist::SourceMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -165,6 +166,8 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         }
         cols
     };
+    let stops = stop_conditions(&el, &sim, &map)?;
+    sim.set_stop_conditions(stops);
     if let Some((t, span)) = &el.analyses.tran {
         let long = elaborate::step_count(&sim, t)
             .map_err(|message| Failure::Input(DeckError::At { span: *span, message }.render(&map)))?;
@@ -181,6 +184,47 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         columns,
         map,
     })
+}
+
+/// The deck's `.stop` conditions with their items resolved to columns
+/// (an unknown item is bad input at its place).
+fn stop_conditions(el: &Elaborated, sim: &Simulator, map: &SourceMap) -> Result<Vec<StopWhen>, Failure> {
+    if let (Some(s), None) = (el.stops.first(), &el.analyses.tran) {
+        return Err(Failure::Input(
+            DeckError::At {
+                span: s.span,
+                message: ".stop needs a transient: expected a .tran line".into(),
+            }
+            .render(map),
+        ));
+    }
+    let side = |o: &StopOperand| match o {
+        StopOperand::Value(v) => Ok(Side::Value(*v)),
+        StopOperand::Item(item) => sim.print_column(&item.text).map(Side::Column).map_err(|m| {
+            Failure::Input(
+                DeckError::At {
+                    span: item.span,
+                    message: format!("in .stop: {m}"),
+                }
+                .render(map),
+            )
+        }),
+    };
+    el.stops
+        .iter()
+        .map(|s| {
+            Ok(StopWhen {
+                text: s.text.clone(),
+                lhs: side(&s.lhs)?,
+                compare: match s.compare {
+                    Comparison::Above => Compare::Above,
+                    Comparison::Below => Compare::Below,
+                    Comparison::Crosses => Compare::Crosses,
+                },
+                rhs: side(&s.rhs)?,
+            })
+        })
+        .collect()
 }
 
 /// Results of more values than this (rows × columns) are announced by a
@@ -368,6 +412,12 @@ fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> R
             ("newton_iterations", serde_json::json!(st.newton_iterations)),
             ("factorizations", serde_json::json!(st.factorizations)),
         ]);
+        if let Some(s) = &st.stopped {
+            if !quiet {
+                eprintln!("stopped at t = {} s: .stop when {}", s.time, s.text);
+            }
+            meta.push(("stopped", serde_json::json!({"time": s.time, "when": s.text})));
+        }
         Ok(meta)
     } else if p.deck.analyses.op {
         p.sim.op().map_err(sim_err)?;

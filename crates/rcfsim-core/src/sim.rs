@@ -45,6 +45,7 @@ mod op;
 mod recorder;
 mod ringing;
 mod step;
+mod stop;
 #[cfg(test)]
 mod testkit;
 
@@ -62,10 +63,12 @@ use newton::{Fail, Newton, Point};
 use recorder::Recorder;
 use ringing::RingWatch;
 use step::{Hooks, Stall};
+use stop::Stops;
 
 pub use columns::LookupError;
 pub use ledger::{ComponentEnergy, Ledger};
 pub use ringing::Ringing;
+pub use stop::{Compare, Side, StopWhen, Stopped};
 
 /// Solver options (SPICE's `.options`).
 #[derive(Debug, Clone)]
@@ -214,6 +217,8 @@ pub struct Stats {
     pub min_step: f64,
     /// Largest accepted step.
     pub max_step: f64,
+    /// The stop condition that ended the run, and when.
+    pub stopped: Option<Stopped>,
 }
 
 /// What an unknown is.
@@ -318,6 +323,8 @@ pub struct Simulator {
     stall: Stall,
     /// The watch for trapezoidal ringing.
     ring: RingWatch,
+    /// The stop conditions.
+    stops: Stops,
     /// Lookups of nodes, components and unknowns by name.
     node_names: NameIndex,
     comp_names: NameIndex,
@@ -369,6 +376,7 @@ impl Simulator {
             rec: Recorder::default(),
             stall: Stall::default(),
             ring: RingWatch::default(),
+            stops: Stops::default(),
             node_names: NameIndex::default(),
             comp_names: NameIndex::default(),
             unknown_names: NameIndex::default(),

@@ -91,6 +91,8 @@ pub enum Statement {
     Options(Options),
     /// `.print`.
     Print(Print),
+    /// `.stop when …`.
+    Stop(crate::study::Stop),
 }
 
 impl Statement {
@@ -106,6 +108,7 @@ impl Statement {
             Statement::Model(s) => s.span,
             Statement::Options(s) => s.span,
             Statement::Print(s) => s.span,
+            Statement::Stop(s) => s.span,
         }
     }
 }

@@ -113,6 +113,8 @@ pub struct Elaborated {
     pub analyses: Analyses,
     /// `.print tran` items, in order.
     pub prints: Vec<PrintItem>,
+    /// `.stop when …` conditions, in order (any one ends the run).
+    pub stops: Vec<crate::study::StopCondition>,
     /// `.ic V(node)=value`.
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
@@ -206,6 +208,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
     let mut analyses = Analyses::default();
     let mut options = Options::default();
     let mut prints = Vec::new();
+    let mut stops = Vec::new();
     let mut ics = Vec::new();
     let mut stepping = Stepping::Fixed;
     for st in &deck.statements {
@@ -265,6 +268,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
                     ));
                 }
             }
+            Statement::Stop(s) => stops.push(crate::study::elaborate_stop(s, &scope)?),
             Statement::Ic(ic) => {
                 for en in &ic.entries {
                     let v = en
@@ -300,6 +304,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         options,
         analyses,
         prints,
+        stops,
         ics,
         comp_spans: e.comp_spans,
         node_spans: e.node_spans,

@@ -150,6 +150,7 @@ pub mod number;
 pub mod parser;
 pub mod scope;
 pub mod source;
+pub mod study;
 
 pub use args::{Arg, ArgList, Group, Pair, Value, ValueKind};
 pub use deck::{

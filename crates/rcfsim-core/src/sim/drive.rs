@@ -56,6 +56,12 @@ impl Simulator {
             sink.row(0.0, self.rec.row())?;
         }
         self.rec.push(0.0);
+        self.stats.stopped = None;
+        if let Some(k) = self.stops_start() {
+            // The condition holds at the start: the run is its first row.
+            self.stopped_at(0.0, k);
+            return Ok(self.stats.clone());
+        }
         self.stall = Stall::default();
         self.ring = if self.opts.method == Method::Trapezoidal {
             RingWatch::new(self.sol.store.len())
@@ -67,6 +73,15 @@ impl Simulator {
             Stepping::Adaptive => self.run_adaptive(spec, cols, sink)?,
         }
         Ok(self.stats.clone())
+    }
+
+    /// Record that stop condition `k` ended the run at `t`.
+    fn stopped_at(&mut self, t: f64, k: usize) {
+        self.stats.stopped = Some(crate::sim::Stopped {
+            time: t,
+            index: k,
+            text: self.stops.when[k].text.clone(),
+        });
     }
 
     /// The state at `t = 0`: the operating point, or under UIC the initial
@@ -195,6 +210,11 @@ impl Simulator {
                 cut = taken.newton_cut;
             }
             self.rec.write_landed(target, sink)?;
+            if let Some(k) = taken.stop {
+                self.rec.write_stop(target, sink)?;
+                self.stopped_at(target, k);
+                return Ok(());
+            }
             t = target;
             let tol = Grid::tol(snap, t);
             if (t - t_k.min(spec.stop)).abs() <= tol {
@@ -269,6 +289,11 @@ impl Simulator {
             self.rec.push(target);
             let names = (cols, &self.unknowns[..], &self.comps);
             self.rec.write_interpolated(target, last_disc_t, sink, names)?;
+            if let Some(k) = taken.stop {
+                self.rec.write_stop(target, sink)?;
+                self.stopped_at(target, k);
+                return Ok(());
+            }
             t = target;
             cda = cda.saturating_sub(1);
             // error ∝ h^(order+1): grow towards the step that meets STEP_AIM.

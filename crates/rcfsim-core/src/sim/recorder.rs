@@ -113,6 +113,27 @@ impl Recorder {
         Ok(())
     }
 
+    /// The run stops at the accepted point `t` (a stop condition): its row,
+    /// unless it was just written as an output time (after
+    /// [`write_landed`](Recorder::write_landed) or
+    /// [`write_interpolated`](Recorder::write_interpolated)).
+    pub fn write_stop(&mut self, t: f64, sink: &mut dyn Sink) -> Result<(), SimError> {
+        if self.k > 1 && (self.grid.at(self.k - 1) - t).abs() <= Grid::tol(self.snap, t) {
+            return Ok(());
+        }
+        // Adaptive stepping keeps the accepted point in the history (the
+        // row may hold an interpolation); fixed stepping in the row.
+        let row = if self.hist_len > 0 && self.hist_t[0] == t {
+            &self.hist[0]
+        } else {
+            &self.row
+        };
+        if t >= self.start - self.snap {
+            sink.row(t, row)?;
+        }
+        Ok(())
+    }
+
     /// Skip the output times a step to `t` passed without landing on them
     /// (none in fixed stepping, where every output time is a stopping point).
     pub fn skip_passed(&mut self, t: f64) {

@@ -13,6 +13,7 @@ use crate::integrate::{Coeffs, Method};
 use crate::record::Column;
 use crate::sim::columns::non_finite_output;
 use crate::sim::newton::{Fail, Point};
+use crate::sim::stop::StopCheck;
 use crate::sim::Simulator;
 
 /// The step controller aims at this fraction of the tolerance, so that
@@ -20,7 +21,7 @@ use crate::sim::Simulator;
 pub(super) const STEP_AIM: f64 = 0.5;
 
 /// Attempts to land on one event before the step is accepted as it is.
-const EVENT_RETRIES: usize = 50;
+pub(super) const EVENT_RETRIES: usize = 50;
 
 /// Consecutive stalled steps (see [`STALL_FRACTION`]) after which the run
 /// is stopped as making no progress.
@@ -178,6 +179,8 @@ pub(super) struct Taken {
     pub disc: bool,
     /// The step length the last Newton failure cut to, if Newton failed.
     pub newton_cut: Option<f64>,
+    /// A stop condition holds at its end (its index): the run ends there.
+    pub stop: Option<usize>,
 }
 
 /// An event found inside a step.
@@ -291,6 +294,18 @@ impl Simulator {
                     continue;
                 }
             }
+            let stop = match self.stops_check(*target, t, rules.event_tol, event_retries) {
+                StopCheck::Clear => None,
+                StopCheck::Stop(k) => Some(k),
+                StopCheck::RedoTo(te) => {
+                    self.stats.rejected_event += 1;
+                    event_retries += 1;
+                    self.sol.restore_prev();
+                    *target = te;
+                    *at_bp = false;
+                    continue;
+                }
+            };
             let v = self.sol.view(self.time, self.times[0], Mode::Tran);
             if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
                 return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
@@ -303,12 +318,14 @@ impl Simulator {
                 return Err(self.no_progress(b, rules.h_nom));
             }
             let disc = disc.is_some();
+            self.stops_accept();
             return Ok(Taken {
                 h,
                 order: coeffs.order,
                 ratio,
                 disc,
                 newton_cut,
+                stop,
             });
         }
     }
