@@ -8,6 +8,7 @@ use crate::run::{Failure, Overrides};
 use clap::{Parser, Subcommand, ValueEnum};
 use rcfsim_core::integrate::Method;
 use rcfsim_lib::Registry;
+use rcfsim_netlist::elaborate::ParamOverride;
 use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -52,12 +53,20 @@ enum Command {
         /// Integration method (overrides .options method=).
         #[arg(long, value_enum)]
         method: Option<MethodArg>,
-        /// Time step (overrides the .tran TSTEP).
+        /// Output step, and the fixed step (overrides the .tran TSTEP).
         #[arg(long, value_parser = parse_number)]
         step: Option<f64>,
         /// End time (overrides the .tran TSTOP).
         #[arg(long, value_parser = parse_number)]
         stop: Option<f64>,
+        /// Largest internal step (overrides the .tran TMAX; the output step
+        /// stays TSTEP).
+        #[arg(long, value_parser = parse_number)]
+        tmax: Option<f64>,
+        /// Override a top-level .param: NAME=VALUE (a number or an
+        /// expression of other parameters); repeatable.
+        #[arg(short = 'p', long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
+        params: Vec<ParamOverride>,
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
@@ -70,6 +79,9 @@ enum Command {
     Check {
         /// The netlist.
         deck: PathBuf,
+        /// Override a top-level .param: NAME=VALUE; repeatable.
+        #[arg(short = 'p', long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
+        params: Vec<ParamOverride>,
     },
     /// List the registered components, or show one in full.
     Components {
@@ -87,6 +99,10 @@ fn parse_number(s: &str) -> Result<f64, String> {
         Some(v) => Err(format!("{v}: expected a positive time")),
         None => Err(format!("'{s}': expected a number such as 1e-6, 10u or 5m")),
     }
+}
+
+fn parse_param(s: &str) -> Result<ParamOverride, String> {
+    ParamOverride::parse(s)
 }
 
 fn fail(f: Failure) -> ExitCode {
@@ -119,6 +135,8 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
             method,
             step,
             stop,
+            tmax,
+            params,
             quiet,
             energy,
         } => {
@@ -130,6 +148,8 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                 }),
                 step,
                 stop,
+                tmax,
+                params,
                 quiet,
                 energy,
             };
@@ -138,7 +158,7 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                 Err(f) => fail(f),
             }
         }
-        Command::Check { deck } => match crate::run::check(&deck, registry) {
+        Command::Check { deck, params } => match crate::run::check(&deck, &params, registry) {
             Ok(s) => {
                 print!("{s}");
                 ExitCode::SUCCESS

@@ -7,7 +7,7 @@ use rcfsim_core::integrate::Method;
 use rcfsim_core::record::{Column, Sink};
 use rcfsim_core::sim::{Compare, Side, Simulator, StopWhen};
 use rcfsim_lib::Registry;
-use rcfsim_netlist::elaborate::{self, DeckError, Elaborated};
+use rcfsim_netlist::elaborate::{self, DeckError, Elaborated, ParamOverride};
 use rcfsim_netlist::names::ColumnByName;
 use rcfsim_netlist::study::{Comparison, StopOperand};
 use rcfsim_netlist::SourceMap;
@@ -49,18 +49,22 @@ pub struct Overrides {
     pub step: Option<f64>,
     /// `--stop`.
     pub stop: Option<f64>,
+    /// `--tmax`.
+    pub tmax: Option<f64>,
+    /// `-p NAME=VALUE`.
+    pub params: Vec<ParamOverride>,
     /// `--quiet`: no warnings.
     pub quiet: bool,
     /// `--energy`: keep the energy ledger and report it.
     pub energy: bool,
 }
 
-fn load(deck: &Path, registry: &Registry) -> Result<(Elaborated, SourceMap), Failure> {
+fn load(deck: &Path, params: &[ParamOverride], registry: &Registry) -> Result<(Elaborated, SourceMap), Failure> {
     let mut map = SourceMap::new();
     if !deck.exists() {
         return Err(Failure::Input(format!("{}: no such file", deck.display())));
     }
-    let el = elaborate::load(deck, &mut map, registry).map_err(|e| Failure::Input(e.render(&map)))?;
+    let el = elaborate::load_with(deck, &mut map, registry, params).map_err(|e| Failure::Input(e.render(&map)))?;
     el.check().map_err(|e| Failure::Input(e.render(&map)))?;
     Ok((el, map))
 }
@@ -79,7 +83,7 @@ pub struct Prepared {
 
 /// Parse, elaborate, check and build a deck.
 pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepared, Failure> {
-    let (mut el, map) = load(deck, registry)?;
+    let (mut el, map) = load(deck, &ov.params, registry)?;
     if !ov.quiet {
         for w in &el.warnings {
             eprintln!("warning: {}: {w}", deck.display());
@@ -98,6 +102,9 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         if let Some(s) = ov.stop {
             t.stop = s;
         }
+        if let Some(m) = ov.tmax {
+            t.max_step = Some(m);
+        }
         let bad = |message: String| {
             Failure::Input(
                 DeckError::At {
@@ -107,7 +114,7 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
                 .render(&map),
             )
         };
-        for (what, v) in [("--step", ov.step), ("--stop", ov.stop)] {
+        for (what, v) in [("--step", ov.step), ("--stop", ov.stop), ("--tmax", ov.tmax)] {
             if let Some(v) = v.filter(|v| !v.is_normal()) {
                 return Err(bad(format!(
                     "{what} {v:e}: expected a time of at least {:e} s (a smaller number is subnormal, which the \
@@ -122,12 +129,12 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         if ov.stop.is_some() && t.start >= t.stop {
             return Err(bad(format!("TSTART = {} is not before TSTOP = {}", t.start, t.stop)));
         }
-        if ov.step.is_some() || ov.stop.is_some() {
+        if ov.step.is_some() || ov.stop.is_some() || ov.tmax.is_some() {
             elaborate::check_step_count(t).map_err(bad)?;
         }
-    } else if ov.step.is_some() || ov.stop.is_some() {
+    } else if ov.step.is_some() || ov.stop.is_some() || ov.tmax.is_some() {
         return Err(Failure::Input(format!(
-            "{}: --step/--stop given, but the deck has no .tran analysis",
+            "{}: --step/--stop/--tmax given, but the deck has no .tran analysis",
             deck.display()
         )));
     }
@@ -248,8 +255,12 @@ pub fn output_size_warning(step: f64, start: f64, stop: f64, columns: usize) -> 
 }
 
 /// `rcfsim check`: a one-screen summary.
-pub fn check(deck: &Path, registry: &Registry) -> Result<String, Failure> {
-    let p = prepare(deck, &Overrides::default(), registry)?;
+pub fn check(deck: &Path, params: &[ParamOverride], registry: &Registry) -> Result<String, Failure> {
+    let ov = Overrides {
+        params: params.to_vec(),
+        ..Overrides::default()
+    };
+    let p = prepare(deck, &ov, registry)?;
     let s = p.sim.summary();
     let mut out = format!("{}: {}\n", deck.display(), p.deck.title);
     out += "nodes:";

@@ -15,8 +15,9 @@
 //! error at the line that crosses it.
 
 use crate::args::{Arg, Value, ValueKind};
-use crate::deck::{Deck, Element, Model, PrintItem, Statement, Subckt};
+use crate::deck::{Deck, Element, Model, ParamDef, PrintItem, Statement, Subckt};
 use crate::error::ParseError;
+use crate::expr::Expr;
 use crate::scope::Scope;
 use crate::source::{SourceMap, Span};
 use rcfsim_core::check::CheckOptions;
@@ -178,15 +179,103 @@ impl Elaborated {
 
 /// Parse and elaborate the deck at `path`.
 pub fn load(path: &Path, map: &mut SourceMap, registry: &Registry) -> Result<Elaborated, DeckError> {
+    load_with(path, map, registry, &[])
+}
+
+/// [`load`] with parameter overrides (`rcfsim run -p NAME=VALUE`).
+pub fn load_with(
+    path: &Path,
+    map: &mut SourceMap,
+    registry: &Registry,
+    params: &[ParamOverride],
+) -> Result<Elaborated, DeckError> {
     let deck = crate::parse_file(path, map)?;
-    elaborate(&deck, map, registry)
+    elaborate_with(&deck, map, registry, params)
+}
+
+/// A top-level `.param` given a new value from outside the deck (the
+/// command line's `-p NAME=VALUE`, a `.step` case): the expression
+/// replaces the definition's, so the parameters that depend on it follow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamOverride {
+    /// The parameter's name.
+    pub name: String,
+    /// Its new value (a number is an expression too).
+    pub expr: Expr,
+}
+
+impl ParamOverride {
+    /// `NAME=VALUE` as the command line gives it; the message says what is
+    /// wrong.
+    pub fn parse(text: &str) -> Result<ParamOverride, String> {
+        let (name, value) = text
+            .split_once('=')
+            .ok_or_else(|| format!("'{text}': expected NAME=VALUE (a number or an expression)"))?;
+        let name = name.trim();
+        if name.is_empty() || !name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+            return Err(format!("'{text}': expected a parameter name before '='"));
+        }
+        let value = value.trim();
+        let value = value
+            .strip_prefix('{')
+            .and_then(|v| v.strip_suffix('}'))
+            .or_else(|| value.strip_prefix('\'').and_then(|v| v.strip_suffix('\'')))
+            .unwrap_or(value);
+        let expr = Expr::parse(value).map_err(|e| format!("'{text}': {e}"))?;
+        Ok(ParamOverride {
+            name: name.to_string(),
+            expr,
+        })
+    }
+}
+
+/// The deck's top-level parameters with `params` applied: each must name
+/// a top-level `.param` (else an error with a did-you-mean), once.
+fn global_scope(deck: &Deck, params: &[ParamOverride]) -> Result<Scope<'static>, DeckError> {
+    let mut defs: Vec<ParamDef> = deck.params().cloned().collect();
+    for (k, o) in params.iter().enumerate() {
+        if params[..k].iter().any(|p| p.name.eq_ignore_ascii_case(&o.name)) {
+            return Err(DeckError::Plain(format!("-p {}: the parameter is given twice", o.name)));
+        }
+        match defs.iter_mut().find(|d| d.name.eq_ignore_ascii_case(&o.name)) {
+            Some(d) => d.expr = o.expr.clone(),
+            None => {
+                let hint = suggest(&o.name, defs.iter().map(|d| d.name.as_str()))
+                    .map(|s| format!(", did you mean '{s}'?"))
+                    .unwrap_or_else(|| {
+                        if defs.is_empty() {
+                            " (it has none)".into()
+                        } else {
+                            String::new()
+                        }
+                    });
+                return Err(DeckError::Plain(format!(
+                    "-p {}: the deck has no top-level .param '{}'{hint}",
+                    o.name, o.name
+                )));
+            }
+        }
+    }
+    let mut scope = Scope::new();
+    scope.define_all(&defs)?;
+    Ok(scope)
 }
 
 /// Elaborate a parsed deck.
 ///
 /// `map` locates data files relative to the deck line that names them.
 pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<Elaborated, DeckError> {
-    let scope = deck.global_scope()?;
+    elaborate_with(deck, map, registry, &[])
+}
+
+/// [`elaborate`] with parameter overrides.
+pub fn elaborate_with(
+    deck: &Deck,
+    map: &SourceMap,
+    registry: &Registry,
+    params: &[ParamOverride],
+) -> Result<Elaborated, DeckError> {
+    let scope = global_scope(deck, params)?;
     let mut e = Elab {
         deck,
         map,

@@ -178,6 +178,22 @@ pub enum ParseError {
         /// The files of the loop, first and last the same.
         chain: Vec<PathBuf>,
     },
+    /// A parameter defined twice in one scope (a second `.param` would
+    /// otherwise silently win).
+    #[error(
+        "parameter '{name}' is defined twice (first at line {}{}): expected one definition per name (a study \
+         changes a parameter with -p NAME=VALUE or .step)",
+        .first.line,
+        if .first.file == .span.file { "" } else { " of another file" }
+    )]
+    DuplicateParam {
+        /// The second definition.
+        span: Span,
+        /// The name as written there.
+        name: String,
+        /// The first definition.
+        first: Span,
+    },
     /// A value or parameter could not be evaluated.
     #[error("{error}")]
     Eval {
@@ -210,6 +226,7 @@ impl ParseError {
             | NotInSubckt { span, .. }
             | Include { span, .. }
             | IncludeLoop { span, .. }
+            | DuplicateParam { span, .. }
             | Eval { span, .. } => Some(*span),
         }
     }

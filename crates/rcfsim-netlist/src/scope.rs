@@ -153,19 +153,20 @@ impl<'p> Scope<'p> {
     /// list. When several definitions fail, the first in that order is
     /// reported; a cycle only once every definition outside it is evaluated.
     pub fn define_all<'d>(&mut self, defs: impl IntoIterator<Item = &'d ParamDef>) -> Result<(), ParseError> {
-        // The last definition of each name, in the order of the list.
-        let mut last: HashMap<String, usize> = HashMap::new();
+        // One definition per name.
+        let mut seen: HashMap<String, &ParamDef> = HashMap::new();
         let mut all: Vec<&ParamDef> = Vec::new();
         for def in defs {
-            last.insert(def.name.to_ascii_lowercase(), all.len());
+            if let Some(first) = seen.insert(def.name.to_ascii_lowercase(), def) {
+                return Err(ParseError::DuplicateParam {
+                    span: def.span,
+                    name: def.name.clone(),
+                    first: first.span,
+                });
+            }
             all.push(def);
         }
-        let defs: Vec<&ParamDef> = all
-            .iter()
-            .enumerate()
-            .filter(|(k, d)| last.get(&d.name.to_ascii_lowercase()) == Some(k))
-            .map(|(_, d)| *d)
-            .collect();
+        let defs = all;
         let index: HashMap<String, usize> = defs
             .iter()
             .enumerate()
@@ -265,13 +266,28 @@ mod tests {
     }
 
     #[test]
-    fn chains_in_any_order_and_last_wins() {
+    fn chains_in_any_order() {
         let mut s = Scope::new();
-        s.define_all(&defs(&[("c", "b + 1"), ("b", "2 * a"), ("a", "1k"), ("A", "2k")]))
+        s.define_all(&defs(&[("c", "b + 1"), ("b", "2 * a"), ("A", "2k")]))
             .unwrap();
         assert_eq!(s.get("a"), Some(2e3));
         assert_eq!(s.get("b"), Some(4e3));
         assert_eq!(s.get("c"), Some(4001.0));
+    }
+
+    /// A name defined twice (ignoring case) is an error at the second,
+    /// naming the first: a second `.param` used to win silently.
+    #[test]
+    fn a_name_defined_twice_is_an_error() {
+        let e = Scope::new()
+            .define_all(&defs(&[("a", "1"), ("b", "a * 10"), ("A", "2")]))
+            .unwrap_err();
+        assert_eq!(e.span().unwrap().line, 3, "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("parameter 'A' is defined twice (first at line 1)"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -296,10 +312,6 @@ mod tests {
             .define_all(&defs(&[("b", "c / 0"), ("x", "1 / 0"), ("c", "1")]))
             .unwrap_err();
         assert_eq!(e.span().unwrap().line, 2, "{e}");
-        // A later definition of a name replaces the earlier one everywhere.
-        let mut s = Scope::new();
-        s.define_all(&defs(&[("a", "1"), ("b", "a * 10"), ("a", "2")])).unwrap();
-        assert_eq!(s.get("b"), Some(20.0));
     }
 
     #[test]
