@@ -13,5 +13,6 @@ pub use rcfsim_netlist::names::ColumnByName;
 
 pub mod catalogue;
 pub mod cli;
+pub mod measures;
 pub mod output;
 pub mod run;

@@ -1,5 +1,6 @@
 //! `rcfsim run` and `rcfsim check`: a deck from file to results.
 
+use crate::measures::Measures;
 use crate::output::{self, Format, Target};
 use indicatif::{ProgressBar, ProgressStyle};
 use rcfsim_core::error::SimError;
@@ -75,8 +76,10 @@ pub struct Prepared {
     pub deck: Elaborated,
     /// The simulator.
     pub sim: Simulator,
-    /// Output columns.
+    /// Output columns: the `.print` ones, then the measures' hidden ones.
     pub columns: Vec<Column>,
+    /// The `.meas` of the deck.
+    pub measures: Measures,
     /// The source map, for messages.
     pub map: SourceMap,
 }
@@ -173,6 +176,8 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         }
         cols
     };
+    let mut columns = columns;
+    let measures = Measures::resolve(&el, &sim, &map, &mut columns)?;
     let stops = stop_conditions(&el, &sim, &map)?;
     sim.set_stop_conditions(stops);
     if let Some((t, span)) = &el.analyses.tran {
@@ -189,6 +194,7 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         deck: el,
         sim,
         columns,
+        measures,
         map,
     })
 }
@@ -367,6 +373,15 @@ pub fn run(
         sink.set_meta("title", serde_json::json!(p.deck.title));
         sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
         let r = simulate(&mut p, &mut *sink, quiet);
+        if r.is_ok() && !p.measures.is_empty() {
+            let values = p.measures.finish(&p.deck.params);
+            report_measures(&values, out.is_none_or(|o| o.as_os_str() == "-"), quiet);
+            let (ok, failed) = measures_json(&values);
+            sink.set_meta("measures", ok);
+            if let Some(f) = failed {
+                sink.set_meta("measure_errors", f);
+            }
+        }
         let ringing = p.sim.ringing_warning();
         if let (Some(w), false) = (&ringing, quiet) {
             eprintln!("warning: {}: {w}", deck.display());
@@ -391,12 +406,49 @@ pub fn run(
 
 type Meta = Vec<(&'static str, serde_json::Value)>;
 
+/// Print each measure as `NAME = VALUE` (ngspice's form): on standard
+/// error when the results go to standard output, else on standard output.
+fn report_measures(values: &[(String, crate::measures::Value)], results_on_stdout: bool, quiet: bool) {
+    if quiet {
+        return;
+    }
+    for (name, v) in values {
+        let line = match v {
+            Ok(x) => format!("{name} = {x:e}"),
+            Err(e) => format!("{name} = failed: {e}"),
+        };
+        if results_on_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    }
+}
+
+/// The measures for the JSON meta: `{"name": value}`, a failed one `null`
+/// with its reason under `measure_errors`.
+fn measures_json(values: &[(String, crate::measures::Value)]) -> (serde_json::Value, Option<serde_json::Value>) {
+    let (mut m, mut errors) = (serde_json::Map::new(), serde_json::Map::new());
+    for (name, v) in values {
+        m.insert(
+            name.clone(),
+            v.as_ref().map_or(serde_json::Value::Null, |x| serde_json::json!(x)),
+        );
+        if let Err(e) = v {
+            errors.insert(name.clone(), serde_json::json!(e));
+        }
+    }
+    let errors = (!errors.is_empty()).then_some(serde_json::Value::Object(errors));
+    (serde_json::Value::Object(m), errors)
+}
+
 fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> Result<Meta, Failure> {
     let sim_err = |e: SimError| Failure::Simulation(e.to_string());
     if let Some((spec, _)) = p.deck.analyses.tran.clone() {
         let show = !quiet && std::io::stderr().is_terminal();
+        let mut measuring = p.measures.sink(sink.as_sink());
         let mut prog = Progress {
-            inner: sink.as_sink(),
+            inner: &mut measuring,
             bar: None,
             start: Instant::now(),
             stop: spec.stop,

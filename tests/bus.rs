@@ -52,7 +52,8 @@ fn flagship_bus_fuel_economy_energy_balance_and_soc() {
     let mut p = prepare(&deck, &ov, &Registry::builtin()).unwrap_or_else(|f| panic!("{}", f.message()));
     let (spec, _) = p.deck.analyses.tran.clone().unwrap();
     let mut s = MemorySink::default();
-    p.sim.tran(&spec, &p.columns, &mut s).unwrap();
+    let mut measuring = p.measures.sink(&mut s);
+    p.sim.tran(&spec, &p.columns, &mut measuring).unwrap();
     let last = |n: &str| *s.column(n).unwrap_or_else(|| panic!("no column {n}")).last().unwrap();
     let (dist, fuel) = (last("veh.distance"), last("eng.fuel"));
     let km_per_l = dist / 1000.0 / fuel;
@@ -68,6 +69,18 @@ fn flagship_bus_fuel_economy_energy_balance_and_soc() {
         cycle / 1e3
     );
     assert!((km_per_l / 1.91 - 1.0).abs() < 0.10, "fuel economy {km_per_l} km/L");
+    // The deck's own .meas give the numbers of the last row, to the 2.7 mm
+    // the bus rolls back over the cycle's stops (MAX veh.distance is the
+    // farthest point reached), and L/100 km is their reciprocal.
+    let m: std::collections::HashMap<String, f64> = p
+        .measures
+        .finish(&p.deck.params)
+        .into_iter()
+        .map(|(n, v)| (n, v.unwrap()))
+        .collect();
+    assert!((m["km_per_l"] / km_per_l - 1.0).abs() < 1e-5, "{m:?}");
+    assert!((m["l_per_100km"] * m["km_per_l"] - 100.0).abs() < 1e-9, "{m:?}");
+    assert!(m["kwh_per_km_bat"].is_finite(), "{m:?}");
     assert!(closure.abs() < 5e-3, "energy closure {closure}");
     assert!(lo > 0.60 && hi < 0.70, "SOC {lo}..{hi}");
     assert!(dist > 0.85 * cycle, "drove {dist} m of {cycle} m");

@@ -93,6 +93,8 @@ pub enum Statement {
     Print(Print),
     /// `.stop when …`.
     Stop(crate::study::Stop),
+    /// `.meas tran …` (boxed: a TRIG/TARG measure is large).
+    Meas(Box<crate::study::Meas>),
 }
 
 impl Statement {
@@ -109,6 +111,7 @@ impl Statement {
             Statement::Options(s) => s.span,
             Statement::Print(s) => s.span,
             Statement::Stop(s) => s.span,
+            Statement::Meas(s) => s.span,
         }
     }
 }

@@ -116,6 +116,10 @@ pub struct Elaborated {
     pub prints: Vec<PrintItem>,
     /// `.stop when …` conditions, in order (any one ends the run).
     pub stops: Vec<crate::study::StopCondition>,
+    /// `.meas tran …`, in order (a `PARAM=` sees those before it).
+    pub measures: Vec<crate::study::MeasSpec>,
+    /// The top-level parameters' values (overrides applied), by name.
+    pub params: Vec<(String, f64)>,
     /// `.ic V(node)=value`.
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
@@ -298,6 +302,7 @@ pub fn elaborate_with(
     let mut options = Options::default();
     let mut prints = Vec::new();
     let mut stops = Vec::new();
+    let mut measures: Vec<crate::study::MeasSpec> = Vec::new();
     let mut ics = Vec::new();
     let mut stepping = Stepping::Fixed;
     for st in &deck.statements {
@@ -358,6 +363,28 @@ pub fn elaborate_with(
                 }
             }
             Statement::Stop(s) => stops.push(crate::study::elaborate_stop(s, &scope)?),
+            Statement::Meas(m) => {
+                if let Some(first) = measures.iter().find(|f| f.name == m.name) {
+                    return Err(at(
+                        m.span,
+                        format!(
+                            "measure '{}' is defined twice (first at line {})",
+                            m.name, first.span.line
+                        ),
+                    ));
+                }
+                if scope.defines(&m.name) {
+                    return Err(at(
+                        m.span,
+                        format!(
+                            "measure '{}' has the name of a parameter: expected another name (a PARAM= \
+                             expression sees both)",
+                            m.name
+                        ),
+                    ));
+                }
+                measures.push(crate::study::elaborate_meas(m, &scope)?);
+            }
             Statement::Ic(ic) => {
                 for en in &ic.entries {
                     let v = en
@@ -381,6 +408,11 @@ pub fn elaborate_with(
         collect_models(&s.body, &mut e.models);
     }
     check_duplicates(&deck.statements)?;
+    let params: Vec<(String, f64)> = scope
+        .names()
+        .into_iter()
+        .filter_map(|n| scope.get(n).map(|v| (n.to_string(), v)))
+        .collect();
     e.expand(&deck.statements, Rc::new(scope))?;
     let comp_lines = (0..e.circuit.component_count())
         .map(|i| (e.circuit.component_name(i).to_ascii_lowercase(), e.comp_spans[i]))
@@ -394,6 +426,8 @@ pub fn elaborate_with(
         analyses,
         prints,
         stops,
+        measures,
+        params,
         ics,
         comp_spans: e.comp_spans,
         node_spans: e.node_spans,

@@ -14,12 +14,12 @@ use std::path::{Path, PathBuf};
 /// The directives rcfsim reads, without the dot (`.inc`, `.option` and
 /// `.opt` are accepted as aliases).
 pub const DIRECTIVES: &[&str] = &[
-    "tran", "op", "ic", "param", "subckt", "ends", "model", "include", "options", "print", "stop", "end",
+    "tran", "op", "ic", "param", "subckt", "ends", "model", "include", "options", "print", "stop", "meas", "end",
 ];
 
 /// [`DIRECTIVES`] for messages.
 pub(crate) const DIRECTIVES_LIST: &str =
-    ".tran, .op, .ic, .param, .subckt, .ends, .model, .include, .options, .print, .stop, .end";
+    ".tran, .op, .ic, .param, .subckt, .ends, .model, .include, .options, .print, .stop, .meas, .end";
 
 /// SPICE directives rcfsim knows of but does not support.
 const UNSUPPORTED: &[&str] = &[
@@ -65,7 +65,9 @@ const UNSUPPORTED: &[&str] = &[
 ];
 
 /// Directives that belong to the whole deck, not inside a `.subckt`.
-const TOP_LEVEL_ONLY: &[&str] = &["tran", "op", "ic", "options", "option", "opt", "print", "stop"];
+const TOP_LEVEL_ONLY: &[&str] = &[
+    "tran", "op", "ic", "options", "option", "opt", "print", "stop", "meas", "measure",
+];
 
 /// Deepest nesting of `.subckt` definitions, and of `.include`s.
 const MAX_NESTING: usize = 64;
@@ -190,6 +192,7 @@ impl Parser<'_> {
                     "options" | "option" | "opt" => Statement::Options(options(head, rest)?),
                     "print" => Statement::Print(print(head, rest, line.end)?),
                     "stop" => Statement::Stop(crate::study::stop(head, rest, line.end)?),
+                    "meas" | "measure" => Statement::Meas(Box::new(crate::study::meas(head, rest, line.end)?)),
                     _ => return Err(unknown_directive(head, &name)),
                 };
                 target(&mut top, &mut open, statement);

@@ -231,3 +231,329 @@ pub(crate) fn elaborate_stop(s: &Stop, scope: &crate::scope::Scope<'_>) -> Resul
         span: s.span,
     })
 }
+
+const MEAS_USAGE: &str = ".meas tran NAME FIND ITEM AT=T | FIND ITEM WHEN ITEM=V [RISE|FALL|CROSS=N|LAST] [TD=T] | \
+                          WHEN ITEM=V [...] | MAX|MIN|PP|AVG|RMS|INTEG ITEM [FROM=T] [TO=T] | TRIG ITEM VAL=V [...] \
+                          TARG ITEM VAL=V [...] | PARAM='EXPRESSION'";
+
+/// A crossing as written: `ITEM=VALUE` (or `VAL=VALUE` after TRIG/TARG)
+/// and its counting options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Crossing {
+    /// The level.
+    pub level: Value,
+    /// RISE, FALL or CROSS (CROSS when none is given).
+    pub edge: rcfsim_core::measure::Edge,
+    /// Which one: a number (`RISE=2`) or `LAST`; the first when none.
+    pub nth: Option<Value>,
+    /// `TD=`: crossings before this time do not count.
+    pub td: Option<Value>,
+}
+
+/// What a `.meas` line computes, as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeasKind {
+    /// `FIND ITEM AT=T`.
+    FindAt(PrintItem, Value),
+    /// `FIND ITEM WHEN ITEM2=V …`.
+    FindWhen(PrintItem, PrintItem, Crossing),
+    /// `WHEN ITEM=V …`.
+    When(PrintItem, Crossing),
+    /// `MAX|MIN|PP|AVG|RMS|INTEG ITEM [FROM=] [TO=]`.
+    Stat(rcfsim_core::measure::Stat, PrintItem, Option<Value>, Option<Value>),
+    /// `TRIG ITEM VAL=V … TARG ITEM VAL=V …` (boxed: the largest).
+    TrigTarg(Box<(PrintItem, Crossing, PrintItem, Crossing)>),
+    /// `PARAM='EXPRESSION'` of parameters and earlier measures.
+    Param(Value),
+}
+
+/// `.meas tran NAME …` (also `.measure`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Meas {
+    /// The measure's name (lower case: it is a name in expressions).
+    pub name: String,
+    /// What it computes.
+    pub kind: MeasKind,
+    /// The directive.
+    pub span: Span,
+}
+
+/// A cursor over a `.meas` line's tokens.
+struct Cursor<'a> {
+    tokens: &'a [Token],
+    at: usize,
+    end: Span,
+}
+
+impl<'a> Cursor<'a> {
+    fn peek(&self) -> Option<&'a Token> {
+        self.tokens.get(self.at)
+    }
+
+    fn span(&self) -> Span {
+        self.peek().map_or(self.end, |t| t.span)
+    }
+
+    fn error(&self, what: &str) -> ParseError {
+        ParseError::Expected {
+            span: self.span(),
+            context: ".meas",
+            expected: format!("{what} (usage: {MEAS_USAGE})"),
+            found: describe(self.peek()),
+        }
+    }
+
+    /// The next word, if it is `word` (any case).
+    fn eat(&mut self, word: &str) -> bool {
+        if self.peek().is_some_and(|t| t.is(word)) {
+            self.at += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// A `.print` item: a word, or `name(args)`.
+    fn item(&mut self) -> Result<PrintItem, ParseError> {
+        let Some(first) = self.peek().filter(|t| t.kind == TokenKind::Word) else {
+            return Err(self.error("a .print item (v(node), i(name), name.quantity)"));
+        };
+        let start = self.at;
+        self.at += 1;
+        if self.peek().is_some_and(|t| t.kind == TokenKind::LParen) {
+            let close = self.tokens[self.at..].iter().position(|t| t.kind == TokenKind::RParen);
+            let Some(close) = close else {
+                return Err(self.error("')' closing the item"));
+            };
+            self.at += close + 1;
+        }
+        Ok(PrintItem {
+            text: self.tokens[start..self.at].iter().map(|t| t.source_text()).collect(),
+            span: first.span,
+        })
+    }
+
+    /// `=` then a value.
+    fn equals_value(&mut self) -> Result<Value, ParseError> {
+        if self.peek().is_none_or(|t| t.kind != TokenKind::Equals) {
+            return Err(self.error("'='"));
+        }
+        self.at += 1;
+        match self.peek() {
+            Some(t) if matches!(t.kind, TokenKind::Word | TokenKind::Expr) => {
+                self.at += 1;
+                Value::from_token(t)
+            }
+            _ => Err(self.error("a value after '='")),
+        }
+    }
+
+    /// `KEY=VALUE` for one of `keys`: the key (lower case) and the value.
+    fn option(&mut self, keys: &[&str]) -> Result<Option<(String, Value)>, ParseError> {
+        let Some(t) = self.peek() else { return Ok(None) };
+        let Some(key) = keys.iter().find(|k| t.is(k)) else {
+            return Ok(None);
+        };
+        self.at += 1;
+        Ok(Some((key.to_string(), self.equals_value()?)))
+    }
+
+    /// The counting options of a crossing: `RISE=n`, `FALL=n`, `CROSS=n`
+    /// (`n` or `LAST`), `TD=t`.
+    fn crossing(&mut self, level: Value) -> Result<Crossing, ParseError> {
+        use rcfsim_core::measure::Edge;
+        let mut c = Crossing {
+            level,
+            edge: Edge::Cross,
+            nth: None,
+            td: None,
+        };
+        while let Some((key, v)) = self.option(&["rise", "fall", "cross", "td"])? {
+            match key.as_str() {
+                "td" => c.td = Some(v),
+                _ if c.nth.is_some() => return Err(self.error("one of RISE, FALL and CROSS")),
+                k => {
+                    c.edge = match k {
+                        "rise" => Edge::Rise,
+                        "fall" => Edge::Fall,
+                        _ => Edge::Cross,
+                    };
+                    c.nth = Some(v);
+                }
+            }
+        }
+        Ok(c)
+    }
+}
+
+/// Parse the rest of a `.meas` line.
+pub(crate) fn meas(head: &Token, rest: &[Token], end: Span) -> Result<Meas, ParseError> {
+    use rcfsim_core::measure::Stat;
+    let mut c = Cursor {
+        tokens: rest,
+        at: 0,
+        end,
+    };
+    if !c.eat("tran") {
+        return Err(c.error("the analysis 'tran'"));
+    }
+    let name = match c.peek() {
+        Some(t) if t.kind == TokenKind::Word && t.text.starts_with(|ch: char| ch.is_ascii_alphabetic()) => {
+            c.at += 1;
+            t.text.to_ascii_lowercase()
+        }
+        _ => return Err(c.error("the measure's name")),
+    };
+    let stat = |w: &str| match w {
+        "max" => Some(Stat::Max),
+        "min" => Some(Stat::Min),
+        "pp" => Some(Stat::Pp),
+        "avg" => Some(Stat::Avg),
+        "rms" => Some(Stat::Rms),
+        "integ" | "integral" => Some(Stat::Integ),
+        _ => None,
+    };
+    let Some(word) = c.peek().filter(|t| t.kind == TokenKind::Word).map(|t| t.lower()) else {
+        return Err(c.error("FIND, WHEN, MAX, MIN, PP, AVG, RMS, INTEG, TRIG or PARAM"));
+    };
+    c.at += 1;
+    let kind = if word == "find" {
+        let y = c.item()?;
+        if let Some((_, at)) = c.option(&["at"])? {
+            MeasKind::FindAt(y, at)
+        } else if c.eat("when") {
+            let z = c.item()?;
+            let level = c.equals_value()?;
+            MeasKind::FindWhen(y, z, c.crossing(level)?)
+        } else {
+            return Err(c.error("AT=T or WHEN ITEM=V after FIND ITEM"));
+        }
+    } else if word == "when" {
+        let y = c.item()?;
+        let level = c.equals_value()?;
+        MeasKind::When(y, c.crossing(level)?)
+    } else if let Some(s) = stat(&word) {
+        let y = c.item()?;
+        let (mut from, mut to) = (None, None);
+        while let Some((key, v)) = c.option(&["from", "to"])? {
+            if key == "from" {
+                from = Some(v);
+            } else {
+                to = Some(v);
+            }
+        }
+        MeasKind::Stat(s, y, from, to)
+    } else if word == "trig" {
+        let trig = c.item()?;
+        let Some((_, tv)) = c.option(&["val"])? else {
+            return Err(c.error("VAL=V after TRIG ITEM"));
+        };
+        let tc = c.crossing(tv)?;
+        if !c.eat("targ") {
+            return Err(c.error("TARG ITEM VAL=V"));
+        }
+        let targ = c.item()?;
+        let Some((_, gv)) = c.option(&["val"])? else {
+            return Err(c.error("VAL=V after TARG ITEM"));
+        };
+        let gc = c.crossing(gv)?;
+        MeasKind::TrigTarg(Box::new((trig, tc, targ, gc)))
+    } else if word == "param" {
+        MeasKind::Param(c.equals_value()?)
+    } else {
+        c.at -= 1;
+        return Err(c.error("FIND, WHEN, MAX, MIN, PP, AVG, RMS, INTEG, TRIG or PARAM"));
+    };
+    if c.peek().is_some() {
+        return Err(c.error("the end of the line"));
+    }
+    Ok(Meas {
+        name,
+        kind,
+        span: head.span,
+    })
+}
+
+/// What an elaborated measure needs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeasureKind {
+    /// A computation over the output rows of these items (one or two).
+    Rows(rcfsim_core::measure::Kind, Vec<PrintItem>),
+    /// An expression of parameters and earlier measures, after the run.
+    Param(crate::expr::Expr),
+}
+
+/// An elaborated `.meas`: its numbers evaluated in the deck's scope.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasSpec {
+    /// The name (lower case).
+    pub name: String,
+    /// What it computes.
+    pub kind: MeasureKind,
+    /// The directive.
+    pub span: Span,
+}
+
+/// Evaluate the numbers of a `.meas` in `scope`.
+pub(crate) fn elaborate_meas(m: &Meas, scope: &crate::scope::Scope<'_>) -> Result<MeasSpec, DeckError> {
+    use rcfsim_core::measure::{Kind, Nth, When};
+    let num = |v: &Value, what: &str| {
+        v.eval(scope).map_err(|e| DeckError::At {
+            span: v.span,
+            message: format!(".meas {}: {what}: {e}", m.name),
+        })
+    };
+    let when = |c: &Crossing| -> Result<When, DeckError> {
+        let nth = match &c.nth {
+            None => Nth::Number(1),
+            Some(v) if v.is("last") => Nth::Last,
+            Some(v) => {
+                let n = num(v, "RISE/FALL/CROSS")?;
+                if !(n >= 1.0 && n.fract() == 0.0 && n <= f64::from(u32::MAX)) {
+                    return Err(DeckError::At {
+                        span: v.span,
+                        message: format!(
+                            ".meas {}: RISE/FALL/CROSS = {n}: expected a count 1, 2, … or LAST",
+                            m.name
+                        ),
+                    });
+                }
+                Nth::Number(n as u32)
+            }
+        };
+        Ok(When {
+            level: num(&c.level, "the level")?,
+            edge: c.edge,
+            nth,
+            td: c.td.as_ref().map(|v| num(v, "TD")).transpose()?.unwrap_or(0.0),
+        })
+    };
+    let opt = |v: &Option<Value>, what: &str| v.as_ref().map(|v| num(v, what)).transpose();
+    let kind = match &m.kind {
+        MeasKind::FindAt(y, at) => MeasureKind::Rows(Kind::FindAt(num(at, "AT")?), vec![y.clone()]),
+        MeasKind::FindWhen(y, z, c) => MeasureKind::Rows(Kind::FindWhen(when(c)?), vec![y.clone(), z.clone()]),
+        MeasKind::When(y, c) => MeasureKind::Rows(Kind::When(when(c)?), vec![y.clone()]),
+        MeasKind::Stat(stat, y, from, to) => MeasureKind::Rows(
+            Kind::Stat {
+                stat: *stat,
+                from: opt(from, "FROM")?,
+                to: opt(to, "TO")?,
+            },
+            vec![y.clone()],
+        ),
+        MeasKind::TrigTarg(t) => {
+            let (a, ca, b, cb) = &**t;
+            MeasureKind::Rows(Kind::TrigTarg(when(ca)?, when(cb)?), vec![a.clone(), b.clone()])
+        }
+        MeasKind::Param(v) => match &v.kind {
+            crate::args::ValueKind::Expr(e) => MeasureKind::Param(e.clone()),
+            crate::args::ValueKind::Number(x) => MeasureKind::Param(crate::expr::Expr::Number(*x)),
+            _ => MeasureKind::Param(crate::expr::Expr::Param(v.lower())),
+        },
+    };
+    Ok(MeasSpec {
+        name: m.name.clone(),
+        kind,
+        span: m.span,
+    })
+}
