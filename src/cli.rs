@@ -67,6 +67,13 @@ enum Command {
         /// expression of other parameters); repeatable.
         #[arg(short = 'p', long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
         params: Vec<ParamOverride>,
+        /// Where a .step sweep's results table goes (default OUT.results.csv,
+        /// or standard output without -o).
+        #[arg(long, value_name = "FILE")]
+        results: Option<PathBuf>,
+        /// Cases of a .step sweep run at once (default: every core).
+        #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
@@ -137,6 +144,8 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
             stop,
             tmax,
             params,
+            results,
+            jobs,
             quiet,
             energy,
         } => {
@@ -150,6 +159,8 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                 stop,
                 tmax,
                 params,
+                results,
+                jobs: jobs.map(usize::from),
                 quiet,
                 energy,
             };

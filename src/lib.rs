@@ -16,3 +16,4 @@ pub mod cli;
 pub mod measures;
 pub mod output;
 pub mod run;
+pub mod sweep;

@@ -54,6 +54,10 @@ pub struct Overrides {
     pub tmax: Option<f64>,
     /// `-p NAME=VALUE`.
     pub params: Vec<ParamOverride>,
+    /// `--results FILE`: where a sweep's results table goes.
+    pub results: Option<PathBuf>,
+    /// `--jobs N`: a sweep's worker threads (default: every core).
+    pub jobs: Option<usize>,
     /// `--quiet`: no warnings.
     pub quiet: bool,
     /// `--energy`: keep the energy ledger and report it.
@@ -357,14 +361,42 @@ pub fn run(
     ov: &Overrides,
     registry: &Registry,
 ) -> Result<(), Failure> {
-    let quiet = ov.quiet;
-    let mut p = prepare(deck, ov, registry)?;
+    let p = prepare(deck, ov, registry)?;
+    if !p.deck.steps.is_empty() {
+        return crate::sweep::sweep(deck, out, format, ov, registry, &p.deck.steps);
+    }
+    let outcome = run_prepared(p, deck, out, format, ov.quiet, &[])?;
+    report_measures(&outcome.measures, out.is_none_or(|o| o.as_os_str() == "-"), ov.quiet);
+    Ok(())
+}
+
+/// What a finished run reports beyond its results file.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The measures, in the deck's order.
+    pub measures: Vec<(String, crate::measures::Value)>,
+    /// The `.stop` that ended it.
+    pub stopped: Option<rcfsim_core::sim::Stopped>,
+}
+
+/// Run a prepared deck, writing its results to `out` (standard output when
+/// `None` or `-`), `meta` added to the JSON meta. Warnings go to standard
+/// error unless `quiet`.
+pub fn run_prepared(
+    mut p: Prepared,
+    deck: &Path,
+    out: Option<&PathBuf>,
+    format: Format,
+    quiet: bool,
+    meta: &[(&str, serde_json::Value)],
+) -> Result<Outcome, Failure> {
     let target = Target::open(out.map(|p| p.as_path())).map_err(|e| {
         Failure::Input(format!(
             "{}: cannot write: {e}",
             out.map_or("-".into(), |p| p.display().to_string())
         ))
     })?;
+    let mut measures = Vec::new();
     let result = {
         let writer = target
             .writer()
@@ -372,11 +404,13 @@ pub fn run(
         let mut sink = output::sink(format, writer);
         sink.set_meta("title", serde_json::json!(p.deck.title));
         sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
+        for (k, v) in meta {
+            sink.set_meta(k, v.clone());
+        }
         let r = simulate(&mut p, &mut *sink, quiet);
         if r.is_ok() && !p.measures.is_empty() {
-            let values = p.measures.finish(&p.deck.params);
-            report_measures(&values, out.is_none_or(|o| o.as_os_str() == "-"), quiet);
-            let (ok, failed) = measures_json(&values);
+            measures = p.measures.finish(&p.deck.params);
+            let (ok, failed) = measures_json(&measures);
             sink.set_meta("measures", ok);
             if let Some(f) = failed {
                 sink.set_meta("measure_errors", f);
@@ -396,19 +430,21 @@ pub fn run(
         }
         r.and_then(|_| sink.end().map_err(|e| Failure::Simulation(e.to_string())))
     };
-    match result {
-        Ok(()) => target
-            .commit()
-            .map_err(|e| Failure::Input(format!("cannot write results: {e}"))),
-        Err(e) => Err(e), // the temporary is removed when dropped
-    }
+    result?;
+    target
+        .commit()
+        .map_err(|e| Failure::Input(format!("cannot write results: {e}")))?;
+    Ok(Outcome {
+        measures,
+        stopped: p.sim.stats().stopped.clone(),
+    })
 }
 
 type Meta = Vec<(&'static str, serde_json::Value)>;
 
 /// Print each measure as `NAME = VALUE` (ngspice's form): on standard
 /// error when the results go to standard output, else on standard output.
-fn report_measures(values: &[(String, crate::measures::Value)], results_on_stdout: bool, quiet: bool) {
+pub(crate) fn report_measures(values: &[(String, crate::measures::Value)], results_on_stdout: bool, quiet: bool) {
     if quiet {
         return;
     }

@@ -95,6 +95,8 @@ pub enum Statement {
     Stop(crate::study::Stop),
     /// `.meas tran …` (boxed: a TRIG/TARG measure is large).
     Meas(Box<crate::study::Meas>),
+    /// `.step param …`.
+    Step(crate::study::Step),
 }
 
 impl Statement {
@@ -112,6 +114,7 @@ impl Statement {
             Statement::Print(s) => s.span,
             Statement::Stop(s) => s.span,
             Statement::Meas(s) => s.span,
+            Statement::Step(s) => s.span,
         }
     }
 }

@@ -120,6 +120,8 @@ pub struct Elaborated {
     pub measures: Vec<crate::study::MeasSpec>,
     /// The top-level parameters' values (overrides applied), by name.
     pub params: Vec<(String, f64)>,
+    /// `.step param …` lines, in order (the first varies slowest).
+    pub steps: Vec<crate::study::StepSpec>,
     /// `.ic V(node)=value`.
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
@@ -303,6 +305,7 @@ pub fn elaborate_with(
     let mut prints = Vec::new();
     let mut stops = Vec::new();
     let mut measures: Vec<crate::study::MeasSpec> = Vec::new();
+    let mut steps: Vec<crate::study::StepSpec> = Vec::new();
     let mut ics = Vec::new();
     let mut stepping = Stepping::Fixed;
     for st in &deck.statements {
@@ -363,6 +366,48 @@ pub fn elaborate_with(
                 }
             }
             Statement::Stop(s) => stops.push(crate::study::elaborate_stop(s, &scope)?),
+            Statement::Step(st) => {
+                if let Some(first) = steps.iter().find(|f| f.name == st.name) {
+                    return Err(at(
+                        st.span,
+                        format!(
+                            "parameter '{}' is stepped twice (first at line {})",
+                            st.name, first.span.line
+                        ),
+                    ));
+                }
+                if steps.len() == crate::study::MAX_STEP_LEVELS {
+                    return Err(at(
+                        st.span,
+                        format!(
+                            "a fourth .step: expected at most {} nested .step lines",
+                            crate::study::MAX_STEP_LEVELS
+                        ),
+                    ));
+                }
+                if !scope.defines(&st.name) {
+                    return Err(at(
+                        st.span,
+                        format!(
+                            ".step param {0}: the deck has no top-level .param '{0}': expected one, with the \
+                             parameter's nominal value (.param {0}=…)",
+                            st.name
+                        ),
+                    ));
+                }
+                let spec = crate::study::elaborate_step(st, &scope)?;
+                let total = steps.iter().map(|s| s.values.len()).product::<usize>() * spec.values.len();
+                if total > crate::study::MAX_CASES {
+                    return Err(at(
+                        st.span,
+                        format!(
+                            "the .step lines make {total} cases: expected at most {}",
+                            crate::study::MAX_CASES
+                        ),
+                    ));
+                }
+                steps.push(spec);
+            }
             Statement::Meas(m) => {
                 if let Some(first) = measures.iter().find(|f| f.name == m.name) {
                     return Err(at(
@@ -428,6 +473,7 @@ pub fn elaborate_with(
         stops,
         measures,
         params,
+        steps,
         ics,
         comp_spans: e.comp_spans,
         node_spans: e.node_spans,

@@ -14,12 +14,13 @@ use std::path::{Path, PathBuf};
 /// The directives rcfsim reads, without the dot (`.inc`, `.option` and
 /// `.opt` are accepted as aliases).
 pub const DIRECTIVES: &[&str] = &[
-    "tran", "op", "ic", "param", "subckt", "ends", "model", "include", "options", "print", "stop", "meas", "end",
+    "tran", "op", "ic", "param", "subckt", "ends", "model", "include", "options", "print", "stop", "meas", "step",
+    "end",
 ];
 
 /// [`DIRECTIVES`] for messages.
 pub(crate) const DIRECTIVES_LIST: &str =
-    ".tran, .op, .ic, .param, .subckt, .ends, .model, .include, .options, .print, .stop, .meas, .end";
+    ".tran, .op, .ic, .param, .subckt, .ends, .model, .include, .options, .print, .stop, .meas, .step, .end";
 
 /// SPICE directives rcfsim knows of but does not support.
 const UNSUPPORTED: &[&str] = &[
@@ -192,6 +193,7 @@ impl Parser<'_> {
                     "options" | "option" | "opt" => Statement::Options(options(head, rest)?),
                     "print" => Statement::Print(print(head, rest, line.end)?),
                     "stop" => Statement::Stop(crate::study::stop(head, rest, line.end)?),
+                    "step" => Statement::Step(crate::study::step(head, rest, line.end)?),
                     "meas" | "measure" => Statement::Meas(Box::new(crate::study::meas(head, rest, line.end)?)),
                     _ => return Err(unknown_directive(head, &name)),
                 };

@@ -557,3 +557,238 @@ pub(crate) fn elaborate_meas(m: &Meas, scope: &crate::scope::Scope<'_>) -> Resul
         span: m.span,
     })
 }
+
+const STEP_USAGE: &str = ".step param NAME LIST V1 V2 … | .step param NAME START STOP INCR | .step dec|oct param NAME \
+                          START STOP N";
+
+/// Most `.step` lines in a deck (LTspice's three levels of nesting).
+pub const MAX_STEP_LEVELS: usize = 3;
+
+/// Most cases a sweep may have.
+pub const MAX_CASES: usize = 100_000;
+
+/// How a `.step` line spreads its values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepValues {
+    /// `LIST v1 v2 …`.
+    List(Vec<Value>),
+    /// `START STOP INCR`: start + k·incr up to stop.
+    Linear(Value, Value, Value),
+    /// `dec`/`oct START STOP N`: N points a decade (a factor 10) or an
+    /// octave (a factor 2), from start up to stop.
+    Log {
+        /// 10 for `dec`, 2 for `oct`.
+        base: f64,
+        /// First value.
+        start: Value,
+        /// Last value (included when it falls on the grid).
+        stop: Value,
+        /// Points per decade or octave.
+        per: Value,
+    },
+}
+
+/// `.step …` as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// The parameter.
+    pub name: String,
+    /// Its values.
+    pub values: StepValues,
+    /// The directive.
+    pub span: Span,
+}
+
+/// Parse the rest of a `.step` line.
+pub(crate) fn step(head: &Token, rest: &[Token], end: Span) -> Result<Step, ParseError> {
+    let err = |t: Option<&Token>, what: &str| ParseError::Expected {
+        span: t.map_or(end, |t| t.span),
+        context: ".step",
+        expected: format!("{what} (usage: {STEP_USAGE})"),
+        found: describe(t),
+    };
+    let mut at = 0;
+    let base = match rest.first() {
+        Some(t) if t.is("dec") => Some(10.0),
+        Some(t) if t.is("oct") => Some(2.0),
+        Some(t) if t.is("lin") => None,
+        _ => None,
+    };
+    if rest.first().is_some_and(|t| t.is("dec") || t.is("oct") || t.is("lin")) {
+        at += 1;
+    }
+    if !rest.get(at).is_some_and(|t| t.is("param")) {
+        return Err(err(
+            rest.get(at),
+            "'param' (rcfsim steps parameters only: write the swept value as {NAME})",
+        ));
+    }
+    at += 1;
+    let name = match rest.get(at) {
+        Some(t) if t.kind == TokenKind::Word && t.text.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') => {
+            t.text.to_ascii_lowercase()
+        }
+        other => return Err(err(other, "the parameter's name")),
+    };
+    at += 1;
+    let value = |t: &Token| -> Result<Value, ParseError> {
+        if matches!(t.kind, TokenKind::Word | TokenKind::Expr) {
+            Value::from_token(t)
+        } else {
+            Err(err(Some(t), "a number or an {expression}"))
+        }
+    };
+    let args = &rest[at..];
+    let values = if args.first().is_some_and(|t| t.is("list")) {
+        if base.is_some() {
+            return Err(err(args.first(), "START STOP N after dec or oct"));
+        }
+        let list = args[1..].iter().map(value).collect::<Result<Vec<_>, _>>()?;
+        if list.is_empty() {
+            return Err(err(None, "at least one value after LIST"));
+        }
+        StepValues::List(list)
+    } else {
+        if args.len() != 3 {
+            return Err(err(
+                args.get(3).or(if args.len() < 3 { None } else { args.last() }),
+                "START STOP INCR",
+            ));
+        }
+        let (a, b, c) = (value(&args[0])?, value(&args[1])?, value(&args[2])?);
+        match base {
+            Some(base) => StepValues::Log {
+                base,
+                start: a,
+                stop: b,
+                per: c,
+            },
+            None => StepValues::Linear(a, b, c),
+        }
+    };
+    Ok(Step {
+        name,
+        values,
+        span: head.span,
+    })
+}
+
+/// An elaborated `.step`: the parameter and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepSpec {
+    /// The parameter (lower case).
+    pub name: String,
+    /// Its values, in order.
+    pub values: Vec<f64>,
+    /// The directive.
+    pub span: Span,
+}
+
+/// Evaluate a `.step`'s values in `scope`.
+pub(crate) fn elaborate_step(s: &Step, scope: &crate::scope::Scope<'_>) -> Result<StepSpec, DeckError> {
+    let at = |span: Span, message: String| DeckError::At { span, message };
+    let num = |v: &Value| v.eval(scope).map_err(|e| at(v.span, format!(".step {}: {e}", s.name)));
+    let too_many = |n: f64| {
+        at(
+            s.span,
+            format!(".step {}: {n:.0} values: expected at most {MAX_CASES}", s.name),
+        )
+    };
+    let values = match &s.values {
+        StepValues::List(list) => list.iter().map(num).collect::<Result<Vec<_>, _>>()?,
+        StepValues::Linear(a, b, c) => {
+            let (start, stop, incr) = (num(a)?, num(b)?, num(c)?);
+            if incr == 0.0 || (stop - start) * incr < 0.0 {
+                return Err(at(
+                    c.span,
+                    format!(".step {}: INCR = {incr} does not lead from {start} to {stop}", s.name),
+                ));
+            }
+            // k·incr from the count, never accumulated; the stop is in
+            // when it lies on the grid to rounding.
+            let n = ((stop - start) / incr * (1.0 + 1e-12)).floor() + 1.0;
+            if n > MAX_CASES as f64 {
+                return Err(too_many(n));
+            }
+            (0..n as usize).map(|k| start + k as f64 * incr).collect()
+        }
+        StepValues::Log { base, start, stop, per } => {
+            let (a, b, n) = (num(start)?, num(stop)?, num(per)?);
+            if !(a > 0.0 && b >= a) {
+                return Err(at(
+                    start.span,
+                    format!(".step {}: START = {a}, STOP = {b}: expected 0 < START ≤ STOP", s.name),
+                ));
+            }
+            if !(n >= 1.0 && n.fract() == 0.0) {
+                return Err(at(
+                    per.span,
+                    format!(".step {}: N = {n}: expected a whole number of points", s.name),
+                ));
+            }
+            let count = ((b / a).log(*base) * n * (1.0 + 1e-12)).floor() + 1.0;
+            if count > MAX_CASES as f64 {
+                return Err(too_many(count));
+            }
+            (0..count as usize).map(|k| a * base.powf(k as f64 / n)).collect()
+        }
+    };
+    Ok(StepSpec {
+        name: s.name.clone(),
+        values,
+        span: s.span,
+    })
+}
+
+/// The cases of nested `.step`s: every combination, the first line's
+/// parameter varying slowest (its values in order, each with every
+/// combination of the lines below). No steps: one case, with no values.
+pub fn cases(steps: &[StepSpec]) -> Vec<Vec<(String, f64)>> {
+    let mut out: Vec<Vec<(String, f64)>> = vec![Vec::new()];
+    for s in steps {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                s.values.iter().map(move |&v| {
+                    let mut c = prefix.clone();
+                    c.push((s.name.clone(), v));
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(name: &str, values: &[f64]) -> StepSpec {
+        let id = crate::source::SourceMap::new().add(crate::source::SourceFile::new("t", ""));
+        StepSpec {
+            name: name.into(),
+            values: values.to_vec(),
+            span: Span::new(id, 1, 1),
+        }
+    }
+
+    /// The full grid, the first line slowest: 2 × 3 cases in row-major order.
+    #[test]
+    fn nested_steps_give_the_full_grid_first_slowest() {
+        let c = cases(&[spec("a", &[1.0, 2.0]), spec("b", &[10.0, 20.0, 30.0])]);
+        let flat: Vec<(f64, f64)> = c.iter().map(|c| (c[0].1, c[1].1)).collect();
+        assert_eq!(
+            flat,
+            [
+                (1.0, 10.0),
+                (1.0, 20.0),
+                (1.0, 30.0),
+                (2.0, 10.0),
+                (2.0, 20.0),
+                (2.0, 30.0)
+            ]
+        );
+        assert_eq!(cases(&[]), vec![Vec::<(String, f64)>::new()]);
+    }
+}
