@@ -71,6 +71,10 @@ enum Command {
         /// or standard output without -o).
         #[arg(long, value_name = "FILE")]
         results: Option<PathBuf>,
+        /// Sweep a top-level .param over values, as a .step LIST nested
+        /// inside the deck's .step lines: NAME=V1,V2,…; repeatable.
+        #[arg(long = "step-param", value_name = "NAME=V1,V2,…", value_parser = parse_step)]
+        step_params: Vec<(String, Vec<f64>)>,
         /// Cases of a .step sweep run at once (default: every core).
         #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
         jobs: Option<u16>,
@@ -106,6 +110,20 @@ fn parse_number(s: &str) -> Result<f64, String> {
         Some(v) => Err(format!("{v}: expected a positive time")),
         None => Err(format!("'{s}': expected a number such as 1e-6, 10u or 5m")),
     }
+}
+
+fn parse_step(s: &str) -> Result<(String, Vec<f64>), String> {
+    let (name, list) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}': expected NAME=V1,V2,… (numbers with SPICE suffixes)"))?;
+    let values = list
+        .split(',')
+        .map(|v| rcfsim_netlist::parse_number(v.trim()).ok_or_else(|| format!("'{v}' in '{s}': expected a number")))
+        .collect::<Result<Vec<f64>, String>>()?;
+    if name.trim().is_empty() {
+        return Err(format!("'{s}': expected a parameter name before '='"));
+    }
+    Ok((name.trim().to_string(), values))
 }
 
 fn parse_param(s: &str) -> Result<ParamOverride, String> {
@@ -145,6 +163,7 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
             tmax,
             params,
             results,
+            step_params,
             jobs,
             quiet,
             energy,
@@ -161,6 +180,7 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                 params,
                 results,
                 jobs: jobs.map(usize::from),
+                steps: step_params,
                 quiet,
                 energy,
             };

@@ -58,6 +58,8 @@ pub struct Overrides {
     pub results: Option<PathBuf>,
     /// `--jobs N`: a sweep's worker threads (default: every core).
     pub jobs: Option<usize>,
+    /// `--step-param NAME=V1,V2,…`: sweeps nested inside the deck's `.step`s.
+    pub steps: Vec<(String, Vec<f64>)>,
     /// `--quiet`: no warnings.
     pub quiet: bool,
     /// `--energy`: keep the energy ledger and report it.
@@ -362,8 +364,9 @@ pub fn run(
     registry: &Registry,
 ) -> Result<(), Failure> {
     let p = prepare(deck, ov, registry)?;
-    if !p.deck.steps.is_empty() {
-        return crate::sweep::sweep(deck, out, format, ov, registry, &p.deck.steps);
+    if !p.deck.steps.is_empty() || !ov.steps.is_empty() {
+        let steps = crate::sweep::all_steps(&p.deck, &ov.steps)?;
+        return crate::sweep::sweep(deck, out, format, ov, registry, &steps);
     }
     let outcome = run_prepared(p, deck, out, format, ov.quiet, &[])?;
     report_measures(&outcome.measures, out.is_none_or(|o| o.as_os_str() == "-"), ov.quiet);

@@ -17,8 +17,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use rcfsim_core::record::{write_csv_field, write_f64};
 use rcfsim_lib::Registry;
-use rcfsim_netlist::elaborate::ParamOverride;
-use rcfsim_netlist::study::{cases, StepSpec};
+use rcfsim_netlist::elaborate::{Elaborated, ParamOverride};
+use rcfsim_netlist::study::{cases, StepSpec, MAX_CASES, MAX_STEP_LEVELS};
 use rcfsim_netlist::Expr;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -127,6 +127,40 @@ pub fn sweep(
     } else {
         Err(Failure::Simulation(message))
     }
+}
+
+/// The deck's `.step`s, then the command line's `--step-param`s (nested
+/// inside them): each must name a top-level `.param` not stepped already,
+/// three levels in all.
+pub fn all_steps(el: &Elaborated, extra: &[(String, Vec<f64>)]) -> Result<Vec<StepSpec>, Failure> {
+    let mut steps = el.steps.clone();
+    for (name, values) in extra {
+        let bad = |m: String| Err(Failure::Input(format!("--step-param {name}: {m}")));
+        if !el.params.iter().any(|(n, _)| n.eq_ignore_ascii_case(name)) {
+            return bad(format!("the deck has no top-level .param '{name}'"));
+        }
+        if steps.iter().any(|s| s.name.eq_ignore_ascii_case(name)) {
+            return bad("the parameter is stepped already".into());
+        }
+        if steps.len() == MAX_STEP_LEVELS {
+            return bad(format!(
+                "expected at most {MAX_STEP_LEVELS} nested steps, the deck's included"
+            ));
+        }
+        let span = el.title_span;
+        steps.push(StepSpec {
+            name: name.to_ascii_lowercase(),
+            values: values.clone(),
+            span,
+        });
+    }
+    let total: usize = steps.iter().map(|s| s.values.len()).product();
+    if total > MAX_CASES {
+        return Err(Failure::Input(format!(
+            "the steps make {total} cases: expected at most {MAX_CASES}"
+        )));
+    }
+    Ok(steps)
 }
 
 fn null_device() -> PathBuf {

@@ -153,3 +153,24 @@ fn a_stepped_parameter_is_not_also_an_override() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("-p r: the parameter is stepped"));
 }
+
+/// `--step-param NAME=V1,V2,…` is a `.step LIST` nested inside the deck's:
+/// the same table, byte for byte, as the deck with the line written in.
+#[test]
+fn a_command_line_step_is_a_nested_step_list() {
+    let (dir, _) = setup(DECK);
+    let without = DECK.replace(".step param c 1u 2u 1u\n", "");
+    std::fs::write(dir.path().join("part.cir"), without).unwrap();
+    let a = rcfsim(dir.path(), &["run", "sweep.cir", "--quiet"]);
+    let b = rcfsim(dir.path(), &["run", "part.cir", "--step-param", "c=1u,2u", "--quiet"]);
+    assert_eq!(b.status.code(), Some(0), "{}", String::from_utf8_lossy(&b.stderr));
+    assert!(
+        a.stdout == b.stdout,
+        "{}\n{}",
+        String::from_utf8_lossy(&a.stdout),
+        String::from_utf8_lossy(&b.stdout)
+    );
+    let o = rcfsim(dir.path(), &["run", "part.cir", "--step-param", "cc=1u", "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--step-param cc: the deck has no top-level .param 'cc'"));
+}
