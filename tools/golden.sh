@@ -24,7 +24,12 @@ while IFS= read -r deck; do
     cat "$f.err" >&2
     exit 1
   fi
-  echo "$(sha256sum <"$f.csv" | cut -d' ' -f1)  $deck" >>"$list"
+  if [ -f "$f.csv" ]; then
+    echo "$(sha256sum <"$f.csv" | cut -d' ' -f1)  $deck" >>"$list"
+  else
+    # A .step sweep: its case files in case order, then its results table.
+    echo "$(cat "$f".case*.csv "$f".results.csv | sha256sum | cut -d' ' -f1)  $deck (sweep)" >>"$list"
+  fi
 done < <(find netlists -name '*.cir' | LC_ALL=C sort)
 bus=netlists/series_hybrid_bus.cir
 "$bin" run "$bus" --format json --energy -o "$out/bus.json" --quiet

@@ -26,8 +26,8 @@ MEASURED = 1.91  # km/L, New Flyer D40LF on CBD (thesis table 8-2)
 THESIS = 2.04  # km/L, the thesis's own simulation
 
 
-def run(deck, out, energy=False):
-    cmd = [RCFSIM, "run", deck, "-o", out, "--quiet"]
+def run(deck, out, energy=False, params=()):
+    cmd = [RCFSIM, "run", deck, "-o", out, "--quiet"] + [a for p in params for a in ("-p", p)]
     if energy:
         cmd += ["--format", "json", "--energy"]
     subprocess.run(cmd, check=True)
@@ -40,23 +40,25 @@ def economy(csv):
     return d, dist / 1000 / fuel, dist, fuel, soc[-1], min(soc), max(soc)
 
 
-# One documented assumption changed at a time: (label, [(old text, new text) in powertrain.inc]).
+# One documented assumption changed at a time, on the unchanged deck: (label, -p overrides of the
+# .params at the top of netlists/bus/powertrain.inc, or text substitutions for the two structural
+# changes that no parameter expresses).
 VARIANTS = [
-    ("as documented", []),
-    ("battery 168s3p (18 Ah) instead of 168s5p", [("ns=168 np=5", "ns=168 np=3")]),
-    ("battery 168s8p (48 Ah)", [("ns=168 np=5", "ns=168 np=8")]),
-    ("SOC gain k_soc 250 kW per unit (half)", [("k_soc=500e3", "k_soc=250e3")]),
-    ("SOC gain k_soc 1 MW per unit (double)", [("k_soc=500e3", "k_soc=1e6")]),
-    ("generator η 0.95 (no rectifier loss)", [("eta=0.931", "eta=0.95")]),
-    ("generator η 0.90", [("eta=0.931", "eta=0.90")]),
-    ("gearbox η 0.95 instead of 0.9", [("gear ratio=16.1 eta=0.9", "gear ratio=16.1 eta=0.95")]),
-    ("motor: constant η 0.9 instead of the scaled MC_AC75 map",
+    ("as documented", [], []),
+    ("battery 168s3p (18 Ah) instead of 168s5p", ["np=3"], []),
+    ("battery 168s8p (48 Ah)", ["np=8"], []),
+    ("SOC gain k_soc 250 kW per unit (half)", ["k_soc=250e3"], []),
+    ("SOC gain k_soc 1 MW per unit (double)", ["k_soc=1e6"], []),
+    ("generator η 0.95 (no rectifier loss)", ["gen_eta=0.95"], []),
+    ("generator η 0.90", ["gen_eta=0.90"], []),
+    ("gearbox η 0.95 instead of 0.9", ["gear_eta=0.95"], []),
+    ("motor: constant η 0.9 instead of the scaled MC_AC75 map (a variant deck)", [],
      [('map="../data/motor_map_MC_AC75.csv"\n+ spd_scale=1.52 trq_scale=1.6228', "eta=0.9")]),
-    ("engine torque lag 0.5 s instead of 1.5 s", [("g_idle=20 t=1.5", "g_idle=20 t=0.5")]),
-    ("engine on above 20 kW (p_on) instead of 5 kW", [("p_on=5e3 p_off=2e3", "p_on=20e3 p_off=10e3")]),
-    ("auxiliary load 10 kW", [("Aptr dc dcm dcm 0 ptrac power_sensor",
-                                "Aptr dc dcm dcm 0 ptrac power_sensor\nRaux dc 0 37.6"),
-                               ("p_off=2e3", "p_off=2e3 p_aux=10e3")]),
+    ("engine torque lag 0.5 s instead of 1.5 s", ["eng_lag=0.5"], []),
+    ("engine on above 20 kW (p_on) instead of 5 kW", ["p_on=20e3", "p_off=10e3"], []),
+    ("auxiliary load 10 kW (a variant deck)", [], [("Aptr dc dcm dcm 0 ptrac power_sensor",
+                                                    "Aptr dc dcm dcm 0 ptrac power_sensor\nRaux dc 0 37.6"),
+                                                   ("p_off={p_off}", "p_off={p_off} p_aux=10e3")]),
 ]
 
 
@@ -158,10 +160,11 @@ def main():
         # Sensitivity.
         print()
         print("| assumption changed | km/L | against 1.91 | SOC end |\n| --- | --- | --- | --- |")
-        for k, (label, subs) in enumerate(VARIANTS):
-            deck = variant_deck(tmp, k, subs)
+        flagship = os.path.join(ROOT, "netlists", "series_hybrid_bus.cir")
+        for k, (label, params, subs) in enumerate(VARIANTS):
+            deck = variant_deck(tmp, k, subs) if subs else flagship
             c = os.path.join(tmp, f"v{k}.csv")
-            run(deck, c)
+            run(deck, c, params=params)
             _, kv, _, _, se, _, _ = economy(c)
             print(f"| {label} | {kv:.3f} | {100 * (kv / MEASURED - 1):+.1f} % | {se:.4f} |")
     print(f"\nplots in {out}")

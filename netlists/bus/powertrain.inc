@@ -3,6 +3,12 @@
 * netlists/series_hybrid_bus.cir (CBD14) and netlists/bus/acceleration.cir.
 * Every value is traced in docs/validation/series-hybrid-bus.md.
 *
+* ---- the design values a study changes (-p NAME=VALUE, .step param NAME ...) ----
+* the battery's cells in series and strings in parallel, the EMS's SOC gain (W per unit SOC),
+* the generator's and the gearbox's efficiencies, the engine's torque lag (s), the EMS's
+* engine-on and engine-off power thresholds (W)
+.param ns=168 np=5 k_soc=500e3 gen_eta=0.931 gear_eta=0.9 eng_lag=1.5 p_on=5e3 p_off=2e3
+*
 * ---- drive cycle and automatic driver (thesis 7.5, 7.6) ----
 Avs body v velocity_sensor
 Adrv vref v trac brk driver m=19500 r=0.47 cd=0.65 area=7.4 rho=1.29 cr=0.012
@@ -16,22 +22,22 @@ Afcmd fric fcmd gain k=2.5e-5
 * ---- traction drive: motor, gear, wheel, body ----
 Amot dcm 0 mshaft mcmd map_machine tau_max=440 p_max=140e3 v_min=300 map="../data/motor_map_MC_AC75.csv"
 + spd_scale=1.52 trq_scale=1.6228
-Agear mshaft hub gear ratio=16.1 eta=0.9
+Agear mshaft hub gear ratio=16.1 eta={gear_eta}
 Abrake hub fcmd brake tau_max=40000 w_reg=0.05
 Awh hub body rolling_wheel r=0.47 j=27
 Aveh body vehicle_body m=19500 cd=0.65 area=7.4 rho=1.29 cr=0.012
 * ---- DC bus: battery, traction power sensor ----
-Abat dc 0 amb soc battery ns=168 np=5 ocv_file="../data/li_cell_voc.csv" r_file="../data/li_cell_r.csv"
+Abat dc 0 amb soc battery ns={ns} np={np} ocv_file="../data/li_cell_voc.csv" r_file="../data/li_cell_r.csv"
 + cap_file="../data/li_cell_capacity.csv" mcp=300.7 ha=0.297 soc0=0.65 t0=298.15 soc_out=1
 Aamb amb 0 temperature_source value=298.15
 Aptr dc dcm dcm 0 ptrac power_sensor
 * ---- engine-generator set (thesis 6.2, 7.7) ----
 Aeng eshaft ecmd engine fuel_map="../data/engine_map_FC_CI171.csv" wot="../data/engine_max_torque_FC_CI171.csv"
-+ trq_scale=1.0875 p_max=150e3 w_max=261.8 w_idle=87.96 g_idle=20 t=1.5
++ trq_scale=1.0875 p_max=150e3 w_max=261.8 w_idle=87.96 g_idle=20 t={eng_lag}
 Aje eshaft inertia j=2.5
-Agen dc 0 eshaft gcmd map_machine tau_max=1074 p_max=160e3 eta=0.931 v_min=300
+Agen dc 0 eshaft gcmd map_machine tau_max=1074 p_max=160e3 eta={gen_eta} v_min=300
 Aws eshaft weng speed_sensor
 Agc wref weng gcmd sum k1=200 k2=-200
 * ---- energy management (thesis 7.7, 8.2) ----
-Aems ptrac soc weng wref ecmd ems soc_target=0.65 k_soc=500e3 p_max=150e3 p_on=5e3 p_off=2e3
+Aems ptrac soc weng wref ecmd ems soc_target=0.65 k_soc={k_soc} p_max=150e3 p_on={p_on} p_off={p_off}
 + w_on=167.55 w_idle=87.96 t_max=895.4
