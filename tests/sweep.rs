@@ -174,3 +174,30 @@ fn a_command_line_step_is_a_nested_step_list() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--step-param cc: the deck has no top-level .param 'cc'"));
 }
+
+/// The results table as Python's csv module reads it (what pandas and
+/// polars users start from): one header, one row per case, every field
+/// of a case that ran a float but status and error.
+#[test]
+fn pythons_csv_module_reads_the_table() {
+    let (dir, _) = setup(DECK);
+    let o = rcfsim(dir.path(), &["run", "sweep.cir", "-o", "out.csv", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0));
+    let script = "import csv, sys\n\
+                  rows = list(csv.reader(open(sys.argv[1], newline='')))\n\
+                  head, body = rows[0], rows[1:]\n\
+                  assert len(body) == 6 and all(len(r) == len(head) for r in body), rows\n\
+                  for r in body:\n\
+                  \x20   d = dict(zip(head, r))\n\
+                  \x20   assert d['status'] == 'ok' and d['error'] == '' and d['stop_time'] == '', d\n\
+                  \x20   [float(d[k]) for k in ('case', 'r', 'c', 'thalf', 'tau')]\n\
+                  print(len(body))\n";
+    let py = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .arg(dir.path().join("out.results.csv"))
+        .output()
+        .expect("python3 (installed by .ci/run)");
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    assert_eq!(String::from_utf8_lossy(&py.stdout).trim(), "6");
+}
