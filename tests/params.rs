@@ -102,3 +102,20 @@ fn tmax_bounds_the_internal_step_not_the_output() {
     assert_eq!(rows(&free), 2001);
     assert_eq!(rows(&bound), 2001);
 }
+
+/// A `.param` inside a `.subckt` is local to each instance and sees the
+/// instance's parameters: a divider R1 = 1k, R2 = k·1k from 3 V gives
+/// 3·k/(1 + k) (it was dropped before).
+#[test]
+fn a_subcircuit_param_is_local_to_each_instance() {
+    let deck = "local\n.subckt div a b params: k=2\n.param r2={k*1k}\nR1 a m 1k\nR2 m b {r2}\n.ends\n\
+                V1 in 0 DC 3\nX1 in 0 div\nX2 in 0 div k=3\n.op\n.print tran v(x1.m) v(x2.m)\n.end\n";
+    let (o, e) = run(deck, &[]);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    let row = &json(&o)["rows"][0];
+    for (k, col) in [(2.0, 1), (3.0, 2)] {
+        let v = row[col].as_f64().unwrap();
+        // The divider through the ideal source, to the solver's gmin (1e-12 S).
+        assert!((v - 3.0 * k / (1.0 + k)).abs() < 1e-8, "k = {k}: {v}");
+    }
+}

@@ -1636,6 +1636,32 @@ impl<'d> Elab<'d> {
                 child.set(&d.name, v);
             }
         }
+        // `.param` lines in the body: local parameters, evaluated after the
+        // instance's (they may use them), as in ngspice and LTspice.
+        let local: Vec<&ParamDef> = sub
+            .body
+            .iter()
+            .filter_map(|st| match st {
+                Statement::Param(p) => Some(p.defs.iter()),
+                _ => None,
+            })
+            .flatten()
+            .collect();
+        if !local.is_empty() {
+            if let Some(d) = local
+                .iter()
+                .find(|d| sub.params.iter().any(|h| h.name.eq_ignore_ascii_case(&d.name)))
+            {
+                return Err(at(
+                    d.span,
+                    format!(
+                        "parameter '{}' is defined twice in subcircuit '{}' (on its .subckt line and here)",
+                        d.name, sub.name
+                    ),
+                ));
+            }
+            child.define_all(local)?;
+        }
         self.stack.push(sub.name.clone());
         self.instances += 1;
         Ok(Frame {
