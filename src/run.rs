@@ -419,17 +419,21 @@ pub fn run_prepared(
                 sink.set_meta("measure_errors", f);
             }
         }
-        let ringing = p.sim.ringing_warning();
-        if let (Some(w), false) = (&ringing, quiet) {
-            eprintln!("warning: {}: {w}", deck.display());
-        }
-        if let Some(w) = ringing {
-            sink.set_meta("warnings", serde_json::json!([w]));
+        // What the components noted, and the simulator's ringing watch, also
+        // when the run failed (a table left, a load derated: often the
+        // failure's cause), before the error.
+        let mut warnings: Vec<String> = p.sim.warnings().iter().map(ToString::to_string).collect();
+        warnings.extend(p.sim.ringing_warning());
+        if !quiet {
+            for w in &warnings {
+                eprintln!("warning: {}: {w}", deck.display());
+            }
         }
         if let Ok(stats) = &r {
             for (k, v) in stats {
                 sink.set_meta(k, v.clone());
             }
+            sink.set_meta("warnings", serde_json::json!(warnings));
         }
         r.and_then(|_| sink.end().map_err(|e| Failure::Simulation(e.to_string())))
     };

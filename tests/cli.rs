@@ -264,7 +264,9 @@ fn error_problems(r: &Run, code: i32, ex: &Expect, deck: &Path) -> Vec<String> {
     if r.code != Some(code) {
         p.push(format!("exit code {:?}, expected {code}", r.code));
     }
-    let Some(first) = r.stderr.lines().next() else {
+    // A failed run prints its components' warnings before the error.
+    let skip = |l: &&str| code == 1 && l.starts_with("warning: ");
+    let Some(first) = r.stderr.lines().find(|l| !skip(l)) else {
         p.push("standard error is empty".into());
         return p;
     };
@@ -602,6 +604,87 @@ fn spice_options_rcfsim_ignores_are_warnings() {
     assert_eq!(q.stderr, "", "--quiet must silence warnings");
 }
 
+/// Issue 11, item 7: a table looked up beyond its axis says so once — one
+/// line `warning: DECK: 'NAME': …` on standard error however many steps
+/// were beyond it, the same text in `meta.warnings` — and `--quiet`
+/// silences the line, not the meta. A run that fails still prints its
+/// warnings, before the error (they often explain it).
+#[test]
+fn component_warnings_go_to_stderr_once_and_to_the_meta() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = root().join("netlists/data");
+    let deck = dir.path().join("lookup.cir");
+    std::fs::write(
+        &deck,
+        format!(
+            "beyond a table\nAu u ramp duration=1 height=1200\nAt u y lookup1d file=\"{}\" x=speed_rad_s \
+             y=torque_max_motoring_nm\n.tran 10m 2\n.print tran v(y)\n.end\n",
+            data.join("motor_max_torque_MC_AC75.csv").display()
+        ),
+    )
+    .unwrap();
+    let d = deck.to_str().unwrap();
+    let r = ok(&["run", d, "--format", "json"]);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "one line for 113 steps beyond the table: {}",
+        r.describe()
+    );
+    let prefix = format!("warning: {d}: 'At': table (motor_max_torque_MC_AC75.csv) lookup at speed_rad_s 1200 outside");
+    assert!(lines[0].starts_with(&prefix), "{}", r.describe());
+    let meta = &parse_json(&r.stdout)["meta"];
+    let said = lines[0].strip_prefix(&format!("warning: {d}: ")).unwrap();
+    assert_eq!(meta["warnings"], serde_json::json!([said]));
+    let q = ok(&["run", d, "--format", "json", "--quiet"]);
+    assert_eq!(q.stderr, "", "--quiet silences warnings");
+    assert_eq!(parse_json(&q.stdout)["meta"]["warnings"], meta["warnings"]);
+
+    // A cell at 45 °C (its tables end at 41 °C) discharged at 100 A past
+    // empty: exit 1, the warnings first, then the error.
+    let deck = dir.path().join("hot.cir");
+    std::fs::write(
+        &deck,
+        format!(
+            "hot cell run past empty\nAb p 0 amb battery ocv_file=\"{0}/li_cell_voc.csv\" \
+             r_file=\"{0}/li_cell_r.csv\" cap_file=\"{0}/li_cell_capacity.csv\" mcp=100 ha=100 soc0=0.5 t0=318.15\n\
+             Aa amb 0 temperature_source value=318.15\nI1 p 0 100\n.tran 1 400\n.end\n",
+            data.display()
+        ),
+    )
+    .unwrap();
+    let r = rcfsim(&["run", deck.to_str().unwrap()]);
+    panic_free(&r).unwrap();
+    assert_eq!(r.code, Some(1), "{}", r.describe());
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    let (error, warnings) = lines.split_last().unwrap();
+    assert!(
+        error.starts_with("error: ") && error.contains("empty"),
+        "{}",
+        r.describe()
+    );
+    assert!(
+        warnings
+            .iter()
+            .all(|l| l.starts_with("warning: ") && l.contains("'Ab': ")),
+        "{}",
+        r.describe()
+    );
+    // The OCV, the discharge resistance and the capacity over temperature
+    // from t = 0, and the SOC of the last accepted step, below 0.
+    assert!(
+        warnings.iter().filter(|l| l.contains("°C")).count() == 3,
+        "{}",
+        r.describe()
+    );
+    assert!(
+        warnings.iter().any(|l| l.contains("at state of charge -")),
+        "{}",
+        r.describe()
+    );
+}
+
 /// Issue 11: a chain of 3,000 nested subcircuit instances overflowed the
 /// stack (exit 134); now exit 2 at the instance of level 101, at once. The
 /// harness's timeout is the hang guard.
@@ -773,6 +856,11 @@ fn run_writes_json() {
     }
     let meta = v["meta"].as_object().expect("meta");
     assert_eq!(meta["analysis"], "tran");
+    assert_eq!(
+        meta["warnings"],
+        serde_json::json!([]),
+        "always there, empty when nothing warned"
+    );
     assert_eq!(meta["method"], "trap", "the deck's .options method=trap");
     assert_eq!(meta["title"], "RC ladder, 5 sections, driven by a pulse");
     assert!(meta["accepted_steps"].as_u64().is_some_and(|n| n >= 800), "{meta:?}");

@@ -17,7 +17,8 @@
 //! 4. **Hooks** ([`Hooks`], the type's [`Component::HOOKS`] table, after
 //!    ngspice's device table): accept a converged step, settle a discrete
 //!    state, breakpoints, events, a step limit, its own convergence and
-//!    truncation-error tests. An absent entry *is* the capability flag: the
+//!    truncation-error tests, observing the accepted points and reporting
+//!    warnings after the run. An absent entry *is* the capability flag: the
 //!    simulator calls only the components whose entry is there.
 //!
 //! Sign convention: a through variable is positive **into** the terminal.
@@ -155,6 +156,17 @@ pub struct Hooks<C: Component> {
     pub event_time: Option<ViewHook<C, Option<f64>>>,
     /// The largest step this component allows next.
     pub max_step: Option<ViewHook<C, Option<f64>>>,
+    /// Look at an accepted point — the operating point, the transient's
+    /// start and every accepted step — and note what
+    /// [`Hooks::warnings`] will report (a table input beyond its axis, a
+    /// load derated below its minimum voltage). It must change nothing the
+    /// solution depends on, and it runs in the step loop: plain fields, no
+    /// allocation.
+    pub observe: Option<ObserveHook<C>>,
+    /// After the run, or its failure: each warning the component has,
+    /// once, through `report` (the message without the component's name,
+    /// which the simulator prefixes). Called outside the step loop.
+    pub warnings: Option<WarningsHook<C>>,
 }
 
 /// A hook that commits an accepted step.
@@ -163,6 +175,10 @@ pub type AcceptHook<C> = fn(&mut C, &<C as Component>::Wiring, &mut Accept<'_>);
 pub type SettleHook<C> = fn(&mut C, &<C as Component>::Wiring, &View<'_>) -> bool;
 /// A hook that reads a solution.
 pub type ViewHook<C, T> = fn(&C, &<C as Component>::Wiring, &View<'_>) -> T;
+/// A hook that notes what an accepted point shows ([`Hooks::observe`]).
+pub type ObserveHook<C> = fn(&mut C, &<C as Component>::Wiring, &View<'_>);
+/// A hook that reports a component's warnings ([`Hooks::warnings`]).
+pub type WarningsHook<C> = fn(&C, &mut dyn FnMut(String));
 
 impl<C: Component> Hooks<C> {
     /// No hooks.
@@ -174,5 +190,7 @@ impl<C: Component> Hooks<C> {
         next_breakpoint: None,
         event_time: None,
         max_step: None,
+        observe: None,
+        warnings: None,
     };
 }

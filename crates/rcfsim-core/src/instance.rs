@@ -68,6 +68,13 @@ pub trait Instance: Send {
     fn has_max_step(&self) -> bool;
     /// [`Hooks::max_step`].
     fn max_step(&self, v: &View<'_>) -> Option<f64>;
+    /// True when the type has [`Hooks::observe`].
+    fn has_observe(&self) -> bool;
+    /// [`Hooks::observe`].
+    fn observe(&mut self, v: &View<'_>);
+    /// [`Hooks::warnings`]: each warning through `report` (nothing when
+    /// absent).
+    fn warnings(&self, report: &mut dyn FnMut(String));
     /// See [`Component::quantity`].
     fn quantity(&self, k: usize, v: &View<'_>) -> f64;
     /// See [`Component::stored_energy`].
@@ -160,6 +167,19 @@ impl<C: Component> Instance for Wired<C> {
     }
     fn max_step(&self, v: &View<'_>) -> Option<f64> {
         Self::H.max_step.and_then(|f| f(&self.component, &self.wiring, v))
+    }
+    fn has_observe(&self) -> bool {
+        Self::H.observe.is_some()
+    }
+    fn observe(&mut self, v: &View<'_>) {
+        if let Some(f) = Self::H.observe {
+            f(&mut self.component, &self.wiring, v)
+        }
+    }
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        if let Some(f) = Self::H.warnings {
+            f(&self.component, report)
+        }
     }
     fn quantity(&self, k: usize, v: &View<'_>) -> f64 {
         self.component.quantity(&self.wiring, k, v)

@@ -301,6 +301,22 @@ impl Solution {
     }
 }
 
+/// A warning a component reported ([`Simulator::warnings`]): a table
+/// looked up beyond its axis, a load derated below its minimum voltage.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Warning {
+    /// The component's name.
+    pub component: String,
+    /// What it says (without the name).
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "'{}': {}", self.component, self.message)
+    }
+}
+
 /// An elaborated circuit, ready to analyse.
 pub struct Simulator {
     comps: Components,
@@ -456,6 +472,23 @@ impl Simulator {
     /// The statistics of the last analysis.
     pub fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    /// What the components noted at the accepted points since the circuit
+    /// was built (the operating point, each transient's start and its
+    /// accepted steps), in the circuit's order, each once: also after a
+    /// failed run, whose cause they often show.
+    pub fn warnings(&self) -> Vec<Warning> {
+        let mut out = Vec::new();
+        for c in self.comps.iter() {
+            c.warnings(&mut |message| {
+                out.push(Warning {
+                    component: c.name().to_string(),
+                    message,
+                })
+            });
+        }
+        out
     }
 
     /// The energy ledger of the last transient.

@@ -8,6 +8,10 @@
 //! columns whose `(x, y)` pairs must cover a complete grid, in any order.
 //! Axes must be strictly increasing once sorted (no duplicate point).
 //! Errors name the file, the line and what was expected.
+//!
+//! Beyond an axis a table clamps or extrapolates ([`Extrapolation`]); an
+//! [`AxisWatch`] notes, at the accepted points, an input that left its
+//! axis, for the one warning the model reports after the run.
 
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -168,7 +172,7 @@ impl CsvData {
                 });
             }
         }
-        Table1::new(
+        let t = Table1::new(
             xs.iter().map(|p| p.1).collect(),
             self.col(ky)?.iter().map(|p| p.1).collect(),
         )
@@ -176,7 +180,8 @@ impl CsvData {
             path: self.path.clone(),
             line: None,
             message: m,
-        })
+        })?;
+        Ok(t.with_file(&self.path))
     }
 
     /// A 2-D table `z(x, y)` from three columns covering a complete grid.
@@ -218,11 +223,12 @@ impl CsvData {
                 ),
             });
         }
-        Table2::new(gx, gy, zs).map_err(|m| TableError {
+        let t = Table2::new(gx, gy, zs).map_err(|m| TableError {
             path: self.path.clone(),
             line: None,
             message: m,
-        })
+        })?;
+        Ok(t.with_file(&self.path))
     }
 }
 
@@ -244,6 +250,160 @@ pub enum Extrapolation {
     Linear,
 }
 
+impl Extrapolation {
+    /// What the table does beyond its axis, as a warning says it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Extrapolation::Clamp => "clamped to the edge",
+            Extrapolation::Linear => "extrapolated linearly",
+        }
+    }
+}
+
+/// The file name of a table's data file, for messages.
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+/// A number as a warning writes it: six significant digits, trailing
+/// zeros dropped, exponent notation below 1e-4 and from 1e6 (`0.525814`,
+/// `240.855`, `1.2e-5`).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { v.to_string() };
+    }
+    let trim = |t: String| -> String {
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    };
+    let e = v.abs().log10().floor();
+    if (-4.0..6.0).contains(&e) {
+        let t = trim(format!("{:.*}", (5.0 - e).max(0.0) as usize, v));
+        // Rounding may carry into a seventh digit (999999.6): the exponent form then.
+        if t.trim_start_matches('-').replace('.', "").trim_start_matches('0').len() <= 6 {
+            return t;
+        }
+    }
+    let t = format!("{v:.5e}");
+    let (m, x) = t.split_once('e').unwrap_or((&t, "0"));
+    format!("{}e{x}", trim(m.to_string()))
+}
+
+/// How far beyond an axis, as a fraction of its span, an input must lie to
+/// count as having left it: the interpolated value then differs from the
+/// edge's by at most this fraction of the table's own variation, far below
+/// the Newton tolerances, and what rounding leaves (an integrated SOC
+/// reaching 0 at −4e-15) is not reported.
+pub const AXIS_SLACK: f64 = 1e-6;
+
+/// One input of a table, watched at the accepted points: the first time
+/// it left the axis (by more than [`AXIS_SLACK`] of its span), and the
+/// lowest and highest values seen beyond it.
+/// [`AxisWatch::see`] is a comparison and two plain fields (the step loop
+/// allocates nothing); [`AxisWatch::warning`] says it once, after the run:
+/// `fuel map (engine_map_FC_CI171.csv) lookup at torque 0 N*m outside the
+/// table's 91.3744–822.37 N*m (first at t = 0 s; extrapolated linearly)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisWatch {
+    /// The table as the warning names it (`fuel map (FILE)`).
+    table: String,
+    /// The input (`speed`) and its unit (`rad/s`; empty for none).
+    input: String,
+    unit: &'static str,
+    /// The axis's ends, as looked up (scaled), and the slack beyond them.
+    lo: f64,
+    hi: f64,
+    slack: f64,
+    /// What the table does beyond them.
+    beyond: Extrapolation,
+    /// The first time an input left the axis.
+    first: Option<f64>,
+    /// The lowest value seen below `lo` (+∞ while none), the highest above
+    /// `hi` (−∞ while none).
+    below: f64,
+    above: f64,
+}
+
+impl AxisWatch {
+    /// A watch on the axis `axis` (increasing) of the table named `table`,
+    /// for the input `input` in `unit`.
+    pub fn new(table: String, input: &str, unit: &'static str, axis: &[f64], beyond: Extrapolation) -> Self {
+        let lo = axis.first().copied().unwrap_or(f64::NEG_INFINITY);
+        let hi = axis.last().copied().unwrap_or(f64::INFINITY);
+        AxisWatch {
+            table,
+            input: input.to_string(),
+            unit,
+            lo,
+            hi,
+            slack: AXIS_SLACK * (hi - lo),
+            beyond,
+            first: None,
+            below: f64::INFINITY,
+            above: f64::NEG_INFINITY,
+        }
+    }
+    /// The axis's ends.
+    pub fn range(&self) -> (f64, f64) {
+        (self.lo, self.hi)
+    }
+    /// The input `x` looked up at time `t` (an accepted point).
+    #[inline]
+    pub fn see(&mut self, x: f64, t: f64) {
+        if x < self.lo - self.slack || x > self.hi + self.slack {
+            if self.first.is_none() {
+                self.first = Some(t);
+            }
+            self.below = self.below.min(x);
+            self.above = self.above.max(x);
+        }
+    }
+    /// The first time the input left the axis, if it did.
+    pub fn first(&self) -> Option<f64> {
+        self.first
+    }
+    /// The warning, if the input left the axis: the table, the input, the
+    /// extreme values seen beyond each end, the axis, the first time and
+    /// what the table did.
+    pub fn warning(&self) -> Option<String> {
+        let t = self.first?;
+        let u = |v: f64| {
+            if self.unit.is_empty() {
+                short(v)
+            } else {
+                format!("{} {}", short(v), self.unit)
+            }
+        };
+        let seen = match (self.below < self.lo - self.slack, self.above > self.hi + self.slack) {
+            (true, true) => format!("{} and {}", short(self.below), u(self.above)),
+            (true, false) => u(self.below),
+            _ => u(self.above),
+        };
+        Some(format!(
+            "{} lookup at {} {seen} outside the table's {}–{} (first at t = {} s; {})",
+            self.table,
+            self.input,
+            short(self.lo),
+            u(self.hi),
+            short(t),
+            self.beyond.describe()
+        ))
+    }
+}
+
+/// A table's name in a warning: `what (FILE)`, or `what` when it was not
+/// read from a file.
+fn label(what: &str, file: Option<&str>) -> String {
+    match file {
+        Some(f) => format!("{what} ({f})"),
+        None => what.to_string(),
+    }
+}
+
 /// Locate `x` on a strictly increasing axis: segment `k` (`a[k] ≤ x ≤
 /// a[k+1]`, clamped to the ends) and the fraction within it (outside the
 /// axis, below 0 or above 1).
@@ -259,6 +419,8 @@ pub struct Table1 {
     y: Vec<f64>,
     /// Behaviour beyond the axis.
     pub extrapolation: Extrapolation,
+    /// The data file's name, for messages.
+    file: Option<String>,
 }
 
 impl Table1 {
@@ -277,7 +439,24 @@ impl Table1 {
             x,
             y,
             extrapolation: Extrapolation::Clamp,
+            file: None,
         })
+    }
+    /// The table, read from `path` (named in its warnings).
+    pub fn with_file(mut self, path: &Path) -> Self {
+        self.file = Some(file_name(path));
+        self
+    }
+    /// A watch on the axis for the input `input` in `unit`, the table named
+    /// `what` and its file (`fuel map (FILE)`).
+    pub fn watch(&self, what: &str, input: &str, unit: &'static str) -> AxisWatch {
+        AxisWatch::new(
+            label(what, self.file.as_deref()),
+            input,
+            unit,
+            &self.x,
+            self.extrapolation,
+        )
     }
     /// The axis.
     pub fn x(&self) -> &[f64] {
@@ -295,6 +474,7 @@ impl Table1 {
             x: self.x.iter().map(|v| v * sx).collect(),
             y: self.y.iter().map(|v| v * sy).collect(),
             extrapolation: self.extrapolation,
+            file: self.file.clone(),
         }
     }
     /// `(y(x), dy/dx)`.
@@ -318,6 +498,8 @@ pub struct Table2 {
     z: Vec<f64>,
     /// Behaviour beyond the axes.
     pub extrapolation: Extrapolation,
+    /// The data file's name, for messages.
+    file: Option<String>,
 }
 
 impl Table2 {
@@ -337,7 +519,30 @@ impl Table2 {
             y,
             z,
             extrapolation: Extrapolation::Clamp,
+            file: None,
         })
+    }
+    /// The map, read from `path` (named in its warnings).
+    pub fn with_file(mut self, path: &Path) -> Self {
+        self.file = Some(file_name(path));
+        self
+    }
+    /// The first axis.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    /// The second axis.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Watches on both axes, for the inputs `(x, unit)` and `(y, unit)`,
+    /// the map named `what` and its file.
+    pub fn watches(&self, what: &str, x: (&str, &'static str), y: (&str, &'static str)) -> [AxisWatch; 2] {
+        let name = label(what, self.file.as_deref());
+        [
+            AxisWatch::new(name.clone(), x.0, x.1, &self.x, self.extrapolation),
+            AxisWatch::new(name, y.0, y.1, &self.y, self.extrapolation),
+        ]
     }
     /// The map with its axes scaled by `sx`, `sy` and its values by `sz`
     /// (positive factors).
@@ -347,6 +552,7 @@ impl Table2 {
             y: self.y.iter().map(|v| v * sy).collect(),
             z: self.z.iter().map(|v| v * sz).collect(),
             extrapolation: self.extrapolation,
+            file: self.file.clone(),
         }
     }
     /// `(z, ∂z/∂x, ∂z/∂y)`.
@@ -427,6 +633,58 @@ mod tests {
         let p = write("cols.csv", "speed,torque\n0,1\n1,2\n");
         let e = CsvData::read(&p).unwrap().table1(Some("sped"), None).unwrap_err();
         assert!(e.to_string().contains("did you mean 'speed'"), "{e}");
+    }
+
+    /// A watch says nothing while the input stays on the axis (its ends
+    /// included); beyond it, once: the first time, the extremes beyond
+    /// each end, the axis and what the table does.
+    #[test]
+    fn axis_watch_reports_the_first_time_and_the_extremes() {
+        let p = write("watch.csv", "speed,torque\n60,1\n262,2\n");
+        let t = CsvData::read(&p).unwrap().table1(None, None).unwrap();
+        let mut w = t.watch("WOT curve", "speed", "rad/s");
+        for (k, x) in [60.0, 100.0, 262.0].into_iter().enumerate() {
+            w.see(x, k as f64);
+        }
+        assert_eq!(w.warning(), None);
+        w.see(300.0, 12.3);
+        w.see(280.0, 13.0);
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert_eq!(
+            w.warning().unwrap(),
+            format!(
+                "WOT curve ({name}) lookup at speed 300 rad/s outside the table's 60–262 rad/s (first at t = \
+                 12.3 s; clamped to the edge)"
+            )
+        );
+        w.see(-1.5, 20.0);
+        assert!(
+            w.warning().unwrap().contains("at speed -1.5 and 300 rad/s"),
+            "{:?}",
+            w.warning()
+        );
+        assert_eq!(w.first(), Some(12.3));
+        // Within AXIS_SLACK of the span beyond an end: not an excursion.
+        let mut w = t.watch("WOT curve", "speed", "rad/s");
+        w.see(60.0 - 1e-7 * 202.0, 1.0);
+        w.see(262.0 + 1e-7 * 202.0, 2.0);
+        assert_eq!(w.warning(), None);
+    }
+
+    #[test]
+    fn short_numbers_have_six_significant_digits() {
+        for (v, s) in [
+            (0.0, "0"),
+            (240.85544, "240.855"),
+            (0.525814396, "0.525814"),
+            (-48.00000000000002, "-48"),
+            (1.2e-5, "1.2e-5"),
+            (999999.6, "1e6"),
+            (1.52e6, "1.52e6"),
+            (569.9, "569.9"),
+        ] {
+            assert_eq!(short(v), s, "{v}");
+        }
     }
 
     #[test]

@@ -23,6 +23,12 @@
 //! at zero torque (idling, or the closed-throttle motoring of a diesel
 //! without fuel cut-off); it never falls below zero.
 //!
+//! Beyond the tables the WOT and closed-throttle curves hold their end
+//! values and the fuel map extrapolates linearly (as ADVISOR does); an
+//! accepted point whose speed or torque lies beyond an axis is reported
+//! once after the run, per table input: the table, the input, the extreme
+//! value seen, the axis and the first time (`Hooks::warnings`).
+//!
 //! Energy: the fuel power `ṁ·LHV` is supplied; what is not delivered to
 //! the shaft, `ṁ·LHV − τ·ω`, is dissipated; the rotor stores `½·J·ω²`.
 //! The cumulative fuel (litres, by the trapezoidal rule over the accepted
@@ -37,7 +43,7 @@ use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::integrate::StateId;
 use rcfsim_core::matrix::{Slot, Unknown};
 use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
-use rcfsim_core::table::{CsvData, Extrapolation, Table1, Table2, TableError};
+use rcfsim_core::table::{AxisWatch, CsvData, Extrapolation, Table1, Table2, TableError};
 use rcfsim_core::Component;
 use std::path::Path;
 
@@ -211,6 +217,28 @@ pub struct Engine {
     tic: Option<f64>,
     /// Cumulative fuel (g) up to the last accepted step.
     fuel_g: f64,
+    /// The tables' inputs at the accepted points, for the warnings.
+    watch: Watches,
+}
+
+/// The inputs of the engine's tables, watched at the accepted points.
+#[derive(Debug, Clone)]
+struct Watches {
+    /// The fuel map's speed and torque.
+    fuel: [AxisWatch; 2],
+    wot: AxisWatch,
+    ct: Option<AxisWatch>,
+}
+
+impl Watches {
+    fn new(fuel: &Table2, bsfc: bool, wot: &Table1, ct: Option<&Table1>) -> Self {
+        let what = if bsfc { "BSFC map" } else { "fuel map" };
+        Watches {
+            fuel: fuel.watches(what, ("speed", "rad/s"), ("torque", "N*m")),
+            wot: wot.watch("WOT curve", "speed", "rad/s"),
+            ct: ct.map(|t| t.watch("closed-throttle curve", "speed", "rad/s")),
+        }
+    }
 }
 
 /// The wiring of an [`Engine`].
@@ -307,6 +335,7 @@ impl FromParams for Engine {
         }
         let mut e = Self::new(name, fuel, wot, ct);
         e.bsfc = bsfc;
+        e.watch = Watches::new(&e.fuel, bsfc, &e.wot, e.ct.as_ref());
         e.p_max = p.get("p_max");
         if let Some(w) = p.opt("w_max") {
             e.w_max = w;
@@ -328,6 +357,7 @@ impl Engine {
     pub fn new(name: &str, fuel: Table2, wot: Table1, ct: Option<Table1>) -> Self {
         let w_max = *wot.x().last().expect("a table has points");
         Engine {
+            watch: Watches::new(&fuel, false, &wot, ct.as_ref()),
             name: name.into(),
             fuel,
             bsfc: false,
@@ -423,12 +453,37 @@ impl Engine {
     fn accept_step(&mut self, wr: &EngineWiring, a: &mut Accept<'_>) {
         self.fuel_g = self.fuel_grams(wr, a.view());
     }
+
+    /// Observe hook: the tables' inputs at an accepted point — the curves
+    /// at ω, the fuel map at (ω, max(τ, 0)), as the model looks them up.
+    fn observe(&mut self, wr: &EngineWiring, v: &View<'_>) {
+        let ((w, tau), t) = (Self::vals(wr, v), v.time());
+        let [fw, ft] = &mut self.watch.fuel;
+        fw.see(w, t);
+        ft.see(tau.max(0.0), t);
+        self.watch.wot.see(w, t);
+        if let Some(ct) = &mut self.watch.ct {
+            ct.see(w, t);
+        }
+    }
+
+    /// Warnings hook: each table input that left its axis, once.
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        let w = &self.watch;
+        for a in w.fuel.iter().chain([&w.wot]).chain(&w.ct) {
+            if let Some(m) = a.warning() {
+                report(m);
+            }
+        }
+    }
 }
 
 impl Component for Engine {
     type Wiring = EngineWiring;
     const HOOKS: Hooks<Self> = Hooks {
         accept: Some(Self::accept_step),
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
         ..Hooks::NONE
     };
     fn descriptor(&self) -> &'static Descriptor {

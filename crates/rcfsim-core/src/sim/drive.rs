@@ -43,6 +43,7 @@ impl Simulator {
             }
         }
         self.initial_state(spec.uic, spec.nominal_step())?;
+        self.observe(Mode::Tran);
         if self.opts.energy {
             self.ledger = Ledger::start(&self.comps, &self.view());
         }
@@ -101,7 +102,7 @@ impl Simulator {
                 .load(&mut self.comps, &mut self.sol, &p, 0, false, None)
                 .map_err(|f| f.into_error(0.0, &self.unknowns, &self.comps))?;
         } else {
-            self.op()?;
+            self.solve_op()?;
         }
         self.stats = Stats {
             min_step: f64::INFINITY,
@@ -323,7 +324,7 @@ impl Simulator {
 mod tests {
     use crate::integrate::Method;
     use crate::record::MemorySink;
-    use crate::sim::testkit::{Capacitor, Resistor, StepSource, Stiffening};
+    use crate::sim::testkit::{Capacitor, Resistor, StepSource, Stiffening, Watcher};
     use crate::sim::{Options, TranSpec};
     use crate::Circuit;
 
@@ -393,6 +394,44 @@ mod tests {
         assert!(worst < 1e-3, "worst error {worst}");
         assert!(sim.stats().max_step > 1e-4, "{:?}", sim.stats());
         assert!(sim.stats().accepted < 100, "{:?}", sim.stats());
+    }
+
+    /// The observe hook sees every accepted point once — the start at 0,
+    /// then each accepted step, in order, never a rejected trial — and the
+    /// warnings come after the run, prefixed with the component's name: a
+    /// watcher across the capacitor of the RC step response notes the
+    /// first accepted point above 0.5 V, the grid point after
+    /// `t₀ + τ·ln 2`.
+    #[test]
+    fn observe_sees_each_accepted_point_and_warnings_follow_the_run() {
+        for spec in [TranSpec::fixed(1e-5, 5e-3), TranSpec::adaptive(1e-5, 5e-3, 1e-4)] {
+            let mut c = Circuit::new();
+            c.add(StepSource::new("v1", 1.0, 0.355e-3), &["in", "0"]).unwrap();
+            c.add(Resistor::new("r1", 1e3), &["in", "out"]).unwrap();
+            c.add(Capacitor::new("c1", 1e-6), &["out", "0"]).unwrap();
+            c.add(Watcher::new("w1", 0.5), &["out", "0"]).unwrap();
+            let mut sim = c.build(Options::default()).unwrap();
+            let cols = vec![sim.node_column("out").unwrap()];
+            sim.tran(&spec, &cols, &mut MemorySink::default()).unwrap();
+            let w = sim.component(3).as_any().downcast_ref::<Watcher>().unwrap();
+            assert_eq!(w.seen, sim.stats().accepted + 1, "{spec:?}");
+            assert_eq!(w.times[0], 0.0);
+            assert!(w.times.windows(2).all(|p| p[1] > p[0]), "{spec:?}: in order, once each");
+            let ws = sim.warnings();
+            assert_eq!(ws.len(), 1, "{ws:?}");
+            assert_eq!(ws[0].component, "w1");
+            let msg = ws[0].message.strip_prefix("above 0.5 V from t = ").unwrap();
+            let t: f64 = msg.trim_end_matches(" s").parse().unwrap();
+            // v(out) = 1 − e^{−(t − t₀)/τ} crosses 0.5 V at t₀ + τ·ln 2; the
+            // first accepted point after it is at most a step later.
+            let t_cross = 0.355e-3 + 1e-3 * std::f64::consts::LN_2;
+            let h = spec.max_step.unwrap_or(spec.step);
+            assert!(
+                t > t_cross - 1e-9 && t <= t_cross + h,
+                "{spec:?}: {t} against {t_cross}"
+            );
+            assert_eq!(ws[0].to_string(), format!("'w1': {}", ws[0].message));
+        }
     }
 
     /// A component whose Newton fails for steps longer than 2.5 µs (with a

@@ -16,7 +16,16 @@ impl Simulator {
     /// Compute the DC operating point (sources at `t = 0`). Falls back to
     /// gmin stepping, then source stepping. Switches and regions are then
     /// settled on the solution and it is solved again until they agree.
+    /// The components observe the solution ([`Simulator::warnings`]).
     pub fn op(&mut self) -> Result<(), SimError> {
+        self.solve_op()?;
+        self.observe(Mode::Dc);
+        Ok(())
+    }
+
+    /// [`Simulator::op`] without the observation (the start of a transient
+    /// observes its own `t = 0` point).
+    pub(super) fn solve_op(&mut self) -> Result<(), SimError> {
         let _fp = FlushSubnormals::new();
         self.stats = Stats::default();
         self.time = 0.0;

@@ -131,6 +131,7 @@ pub(crate) struct Hooks {
     events: Vec<usize>,
     accept: Vec<usize>,
     max_step: Vec<usize>,
+    observe: Vec<usize>,
 }
 
 impl Hooks {
@@ -143,6 +144,7 @@ impl Hooks {
             events: which(&|c| c.has_events()),
             accept: which(&|c| c.has_accept()),
             max_step: which(&|c| c.has_max_step()),
+            observe: which(&|c| c.has_observe()),
         }
     }
 }
@@ -506,6 +508,9 @@ impl Simulator {
     fn accept(&mut self, h: f64, order: usize) -> Option<usize> {
         let trapezoidal = order == 2 && self.opts.method == Method::Trapezoidal;
         self.ring.observe(&self.sol.store, trapezoidal, self.times[0], h);
+        // Observed before the components accept: under the discrete state
+        // the point was solved with.
+        self.observe(Mode::Tran);
         let v = self.sol.view(self.time, self.times[0], Mode::Tran);
         if self.opts.energy {
             self.ledger.advance(&self.comps, &v, h);
@@ -535,6 +540,15 @@ impl Simulator {
             self.depth = 1;
         }
         disc
+    }
+
+    /// The components with [`Hooks::observe`](crate::component::Hooks::observe)
+    /// look at the present solution, an accepted point at `self.time`.
+    pub(super) fn observe(&mut self, mode: Mode) {
+        let v = self.sol.view(self.time, self.times[0], mode);
+        for &i in &self.hooks.observe {
+            self.comps.get_mut(i).observe(&v);
+        }
     }
 
     /// The error for a run of stalled steps, blamed on `b`, at the present

@@ -324,3 +324,55 @@ impl Component for PowerRamp {
         v.time()
     }
 }
+
+/// A resistor that watches its voltage at the accepted points: how many it
+/// saw, and the first time the voltage exceeded `limit` (its warning).
+pub struct Watcher {
+    name: &'static str,
+    limit: f64,
+    pub seen: usize,
+    pub times: Vec<f64>,
+    first_above: Option<f64>,
+}
+
+impl Watcher {
+    pub fn new(name: &'static str, limit: f64) -> Self {
+        Watcher {
+            name,
+            limit,
+            seen: 0,
+            times: Vec::new(),
+            first_above: None,
+        }
+    }
+    fn observe(&mut self, c: &Conductance, v: &View<'_>) {
+        self.seen += 1;
+        self.times.push(v.time());
+        if self.first_above.is_none() && v.across(c.a, c.b) > self.limit {
+            self.first_above = Some(v.time());
+        }
+    }
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        if let Some(t) = self.first_above {
+            report(format!("above {} V from t = {t} s", self.limit));
+        }
+    }
+}
+
+impl Component for Watcher {
+    type Wiring = Conductance;
+    const HOOKS: Hooks<Self> = Hooks {
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
+        ..Hooks::NONE
+    };
+    named!(TWO_PIN);
+    fn setup(&self, s: &mut Setup<'_>) -> Result<Conductance, BuildError> {
+        Ok(Conductance::reserve(s, s.terminal(0), s.terminal(1)))
+    }
+    fn load(&mut self, c: &Conductance, l: &mut Load<'_>) -> Result<(), ComponentError> {
+        // 1 TΩ: nothing the RC circuit it watches would notice.
+        c.stamp(l, 1e-12);
+        Ok(())
+    }
+}

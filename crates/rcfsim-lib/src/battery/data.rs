@@ -4,7 +4,7 @@
 
 use rcfsim_core::error::BuildError;
 use rcfsim_core::param::ParamValues;
-use rcfsim_core::table::{CsvData, Table1, Table2, TableError};
+use rcfsim_core::table::{AxisWatch, CsvData, Table1, Table2, TableError};
 use std::path::Path;
 
 /// 0 °C in kelvin (the data files' temperatures are in °C).
@@ -233,13 +233,15 @@ impl Spec {
                     .table1(Some(temp_col), Some(p.text("cap_col").unwrap_or("capacity_ah")))
                     .map_err(tab_err)?;
                 check_positive(&data, p.text("cap_col").unwrap_or("capacity_ah")).map_err(tab_err)?;
-                let c = Table1::new(c.x().to_vec(), c.y().iter().map(|q| q * 3600.0).collect()).map_err(|m| {
-                    tab_err(TableError {
-                        path: f.into(),
-                        line: None,
-                        message: m,
-                    })
-                })?;
+                let c = Table1::new(c.x().to_vec(), c.y().iter().map(|q| q * 3600.0).collect())
+                    .map_err(|m| {
+                        tab_err(TableError {
+                            path: f.into(),
+                            line: None,
+                            message: m,
+                        })
+                    })?
+                    .with_file(Path::new(f));
                 let eta = if p.opt("eta").is_none() {
                     let col = p.text("eta_col").unwrap_or("coulombic_eff");
                     let e = data.table1(Some(temp_col), Some(col)).map_err(tab_err)?;
@@ -302,6 +304,72 @@ impl Spec {
             i_max_chg: p.opt("i_max_chg"),
             soc_unbounded: p.flag("soc_unbounded"),
         })
+    }
+}
+
+/// The inputs of the battery's tables, watched at the accepted points: a
+/// table is looked up where the model looks it up (the discharge
+/// resistance while discharging, the charge resistance and the coulombic
+/// efficiency while charging), temperatures in °C as the files hold them.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Watches {
+    ocv: Option<[AxisWatch; 2]>,
+    rd: Option<[AxisWatch; 2]>,
+    rc: Option<[AxisWatch; 2]>,
+    cap: Option<AxisWatch>,
+    eta: Option<AxisWatch>,
+}
+
+impl Watches {
+    /// Watches on the tables of `s` (none for constants and the Shepherd
+    /// and Unnewehr laws).
+    pub(super) fn new(s: &Spec) -> Self {
+        let map = |m: &Map, what: &str| match m {
+            Map::Table(t) => Some(t.watches(what, ("state of charge", ""), ("temperature", "°C"))),
+            Map::Const(_) => None,
+        };
+        let curve = |c: &Curve, what: &str| match c {
+            Curve::Table(t) => Some(t.watch(what, "temperature", "°C")),
+            Curve::Const(_) => None,
+        };
+        let mut w = Watches {
+            cap: curve(&s.cap, "capacity curve"),
+            eta: curve(&s.eta, "coulombic efficiency curve"),
+            ..Watches::default()
+        };
+        if let Law::Thevenin { ocv, rd, rc } = &s.law {
+            w.ocv = map(ocv, "open-circuit voltage map");
+            w.rd = map(rd, "discharge resistance map");
+            w.rc = map(rc, "charge resistance map");
+        }
+        w
+    }
+
+    /// The SOC and the temperature `t_k` (K) of an accepted point at `time`.
+    #[inline]
+    pub(super) fn see(&mut self, soc: f64, t_k: f64, discharging: bool, time: f64) {
+        let tc = t_k - T0C;
+        let r = if discharging { &mut self.rd } else { &mut self.rc };
+        for [ws, wt] in [&mut self.ocv, r].into_iter().flatten() {
+            ws.see(soc, time);
+            wt.see(tc, time);
+        }
+        if let Some(c) = &mut self.cap {
+            c.see(tc, time);
+        }
+        if let Some(e) = self.eta.as_mut().filter(|_| !discharging) {
+            e.see(tc, time);
+        }
+    }
+
+    /// Each table input that left its axis, once.
+    pub(super) fn report(&self, report: &mut dyn FnMut(String)) {
+        let maps = [&self.ocv, &self.rd, &self.rc].into_iter().flatten().flatten();
+        for w in maps.chain(&self.cap).chain(&self.eta) {
+            if let Some(m) = w.warning() {
+                report(m);
+            }
+        }
     }
 }
 

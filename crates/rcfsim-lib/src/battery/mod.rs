@@ -48,6 +48,12 @@
 //! tables into a flat line (1e-6 of slack for a charger's overshoot at
 //! full); `soc_unbounded=1` allows it.
 //!
+//! **Beyond the tables**: the OCV, resistance, capacity and efficiency
+//! tables hold their edge values; an accepted point whose SOC or
+//! temperature lies beyond a table's axis (a table over 0.1–0.9 of SOC, a
+//! cell heated past the last temperature) is reported once after the run,
+//! per table input (`Hooks::warnings`).
+//!
 //! At the operating point the battery holds its initial SOC `soc0` and
 //! temperature `t0` (the state a test starts from), like a capacitor's
 //! initial condition; the RC branch is at its steady state.
@@ -58,7 +64,7 @@
 mod data;
 mod params;
 
-use data::{Cell, Spec};
+use data::{Cell, Spec, Watches};
 use params::{PARAMS, QUANTITIES};
 use rcfsim_core::component::{
     switch_state, Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, InternalDecl, Load, Mode, Setup,
@@ -93,6 +99,8 @@ pub struct Battery {
     cooling: bool,
     /// The conditional SOC output `soc_out` is present.
     soc_out: bool,
+    /// The tables' inputs at the accepted points, for the warnings.
+    watch: Watches,
 }
 
 /// The wiring of a [`Battery`]: its unknowns, slots, states, the charge
@@ -178,9 +186,11 @@ impl FromParams for Battery {
     /// Reads the data files; the checks that involve several parameters or
     /// a file are made while resolving the data (the `data` module).
     fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
+        let s = Spec::from_params(name, p)?;
         Ok(Battery {
             name: name.into(),
-            s: Spec::from_params(name, p)?,
+            watch: Watches::new(&s),
+            s,
             // The circuit wires a component once: the discrete states start
             // here (discharging, cooler off).
             discharging: true,
@@ -341,6 +351,17 @@ impl Battery {
         self.update(w, v)
     }
 
+    /// Observe hook: the tables' inputs at an accepted point, under the
+    /// direction it was solved with.
+    fn observe(&mut self, w: &BatteryWiring, v: &View<'_>) {
+        self.watch.see(v.x(w.soc), v.x(w.temp), self.discharging, v.time());
+    }
+
+    /// Warnings hook: each table input that left its axis, once.
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        self.watch.report(report);
+    }
+
     /// Event hook: the current crossing the band against the direction, or
     /// the temperature crossing the cooler's thresholds.
     fn event_time(&self, w: &BatteryWiring, v: &View<'_>) -> Option<f64> {
@@ -375,6 +396,8 @@ impl Component for Battery {
         accept: Some(Self::accept_step),
         settle: Some(Self::settle_state),
         event_time: Some(Self::event_time),
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
         ..Hooks::NONE
     };
     fn descriptor(&self) -> &'static Descriptor {

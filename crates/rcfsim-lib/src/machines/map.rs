@@ -3,13 +3,13 @@
 //! on the DC bus.
 
 use rcfsim_core::component::{
-    Branch, BranchKind, Descriptor, FromParams, Load, QuantityDecl, Setup, TerminalDecl, View,
+    Branch, BranchKind, Descriptor, FromParams, Hooks, Load, QuantityDecl, Setup, TerminalDecl, View,
 };
 use rcfsim_core::domain::Domain;
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::matrix::{Slot, Unknown};
 use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
-use rcfsim_core::table::{CsvData, Table2, TableError};
+use rcfsim_core::table::{AxisWatch, CsvData, Table2, TableError};
 use rcfsim_core::Component;
 use std::path::Path;
 
@@ -110,17 +110,27 @@ const QUANTITIES: [QuantityDecl; 6] = [
 /// the torque follows the command signal within `±min(τmax, Pmax/|ω|)`;
 /// the bus supplies `P_m/η` when motoring (`P_m = τ·ω > 0`) and receives
 /// `|P_m|·η` when generating, `η` from a 2-D map of (speed, torque) or a
-/// constant. The bus current is `P_e/v` (`v` floored at `v_min`).
+/// constant. The bus current is `P_e/v` (`v` floored at `v_min`). Beyond
+/// the map's axes η holds its edge values; an accepted point beyond one is
+/// reported once after the run (`Hooks::warnings`).
 #[derive(Debug, Clone)]
 pub struct MapMachine {
     name: String,
     tau_max: f64,
     p_max: f64,
     eta: f64,
-    map: Option<Table2>,
+    map: Option<EfficiencyMap>,
     /// +1: the map's torque axis is the delivered torque; −1: the absorbed.
     map_sign: f64,
     v_min: f64,
+}
+
+/// An efficiency map with its inputs watched at the accepted points.
+#[derive(Debug, Clone)]
+struct EfficiencyMap {
+    table: Table2,
+    /// The speed and the torque as looked up (in the map's sign).
+    watch: [AxisWatch; 2],
 }
 
 /// The wiring of a [`MapMachine`].
@@ -170,8 +180,8 @@ impl FromParams for MapMachine {
                     p.text("z").unwrap_or("efficiency"),
                 )
                 .map_err(err)?;
-            m.map = Some(t.scaled(p.get("spd_scale"), p.get("trq_scale"), 1.0));
             m.map_sign = if p.get("map_sign") < 0.0 { -1.0 } else { 1.0 };
+            m = m.with_map(t.scaled(p.get("spd_scale"), p.get("trq_scale"), 1.0));
         }
         Ok(m)
     }
@@ -194,8 +204,33 @@ impl MapMachine {
     }
     /// With an efficiency map `η(ω, τ)`.
     pub fn with_map(mut self, map: Table2) -> Self {
-        self.map = Some(map);
+        let torque = if self.map_sign < 0.0 {
+            "absorbed torque"
+        } else {
+            "torque"
+        };
+        let watch = map.watches("efficiency map", ("speed", "rad/s"), (torque, "N*m"));
+        self.map = Some(EfficiencyMap { table: map, watch });
         self
+    }
+    /// Observe hook: the map's inputs at an accepted point, `(ω, ±τ)` as
+    /// [`MapMachine::efficiency`] looks them up.
+    fn observe(&mut self, wr: &MapMachineWiring, v: &View<'_>) {
+        let (tau, w, _, _) = self.values(wr, v);
+        let sign = self.map_sign;
+        if let Some(m) = &mut self.map {
+            let t = v.time();
+            m.watch[0].see(w, t);
+            m.watch[1].see(sign * tau, t);
+        }
+    }
+    /// Warnings hook: each map input that left its axis, once.
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        for a in self.map.iter().flat_map(|m| &m.watch) {
+            if let Some(m) = a.warning() {
+                report(m);
+            }
+        }
     }
     /// Limit and its slope in ω.
     fn limit(&self, w: f64) -> (f64, f64) {
@@ -220,8 +255,8 @@ impl MapMachine {
     /// `(η, ∂η/∂ω, ∂η/∂τ)`.
     fn efficiency(&self, w: f64, tau: f64) -> (f64, f64, f64) {
         match &self.map {
-            Some(t) => {
-                let (e, dx, dy) = t.eval(w, self.map_sign * tau);
+            Some(m) => {
+                let (e, dx, dy) = m.table.eval(w, self.map_sign * tau);
                 let dy = dy * self.map_sign;
                 if e > 1e-3 {
                     (e, dx, dy)
@@ -255,6 +290,11 @@ impl MapMachine {
 
 impl Component for MapMachine {
     type Wiring = MapMachineWiring;
+    const HOOKS: Hooks<Self> = Hooks {
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
+        ..Hooks::NONE
+    };
     fn descriptor(&self) -> &'static Descriptor {
         Self::DESCRIPTOR
     }

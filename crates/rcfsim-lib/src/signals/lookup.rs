@@ -1,12 +1,14 @@
 //! Lookup tables from CSV data files: `y = f(u)` by linear interpolation,
 //! `y = f(u1, u2)` by bilinear interpolation, linearised for Newton with
-//! the table's slopes.
+//! the table's slopes. Beyond the axes they hold the end values, or with
+//! `extrapolate=1` continue the end segments; an accepted point beyond an
+//! axis is reported once after the run, per input (`Hooks::warnings`).
 
 use super::{drives, table_error, Miso, Siso, T_MISO, T_SISO, Y};
-use rcfsim_core::component::{Branch, Descriptor, FromParams, Load, Setup, View};
+use rcfsim_core::component::{Branch, Descriptor, FromParams, Hooks, Load, Setup, View};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::param::{Constraint, ParamDefault, ParamSpec, ParamValues};
-use rcfsim_core::table::{CsvData, Extrapolation, Table1, Table2};
+use rcfsim_core::table::{AxisWatch, CsvData, Extrapolation, Table1, Table2};
 use rcfsim_core::Component;
 use std::path::Path;
 
@@ -36,6 +38,17 @@ fn extrapolation(p: &ParamValues) -> Option<Extrapolation> {
 pub struct Lookup1d {
     name: String,
     t: Table1,
+    /// The input at the accepted points.
+    watch: AxisWatch,
+}
+
+/// Report the warnings of `watches`, once each.
+fn report<'a>(watches: impl IntoIterator<Item = &'a AxisWatch>, report: &mut dyn FnMut(String)) {
+    for w in watches {
+        if let Some(m) = w.warning() {
+            report(m);
+        }
+    }
 }
 
 impl FromParams for Lookup1d {
@@ -62,25 +75,50 @@ impl FromParams for Lookup1d {
     };
     /// Reads the file.
     fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
-        let mut t = read(name, p)?
+        let data = read(name, p)?;
+        let mut t = data
             .table1(p.text("x"), p.text("y"))
             .map_err(|e| table_error(name, e))?;
         if let Some(e) = extrapolation(p) {
             t.extrapolation = e;
         }
-        Ok(Self::new(name, t))
+        // The input named by its column (the first when x is not given).
+        let input = p.text("x").unwrap_or(&data.headers[0]);
+        Ok(Self::with_input(name, t, input))
     }
 }
 
 impl Lookup1d {
     /// A 1-D table block.
     pub fn new(name: &str, t: Table1) -> Self {
-        Lookup1d { name: name.into(), t }
+        Self::with_input(name, t, "u")
+    }
+    /// A 1-D table block whose input the warnings name `input`.
+    fn with_input(name: &str, t: Table1, input: &str) -> Self {
+        let watch = t.watch("table", input, "");
+        Lookup1d {
+            name: name.into(),
+            t,
+            watch,
+        }
+    }
+    /// Observe hook: the input at an accepted point.
+    fn observe(&mut self, w: &Siso, v: &View<'_>) {
+        self.watch.see(v.x(w.u), v.time());
+    }
+    /// Warnings hook.
+    fn warnings(&self, r: &mut dyn FnMut(String)) {
+        report([&self.watch], r);
     }
 }
 
 impl Component for Lookup1d {
     type Wiring = Siso;
+    const HOOKS: Hooks<Self> = Hooks {
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
+        ..Hooks::NONE
+    };
     fn descriptor(&self) -> &'static Descriptor {
         Self::DESCRIPTOR
     }
@@ -117,6 +155,8 @@ impl Component for Lookup1d {
 pub struct Lookup2d {
     name: String,
     t: Table2,
+    /// The inputs at the accepted points.
+    watch: [AxisWatch; 2],
 }
 
 impl FromParams for Lookup2d {
@@ -144,19 +184,43 @@ impl FromParams for Lookup2d {
         if let Some(e) = extrapolation(p) {
             t.extrapolation = e;
         }
-        Ok(Self::new(name, t))
+        Ok(Self::with_inputs(name, t, [col("x"), col("y")]))
     }
 }
 
 impl Lookup2d {
     /// A 2-D table block.
     pub fn new(name: &str, t: Table2) -> Self {
-        Lookup2d { name: name.into(), t }
+        Self::with_inputs(name, t, ["u1", "u2"])
+    }
+    /// A 2-D table block whose inputs the warnings name `inputs`.
+    fn with_inputs(name: &str, t: Table2, inputs: [&str; 2]) -> Self {
+        let watch = t.watches("table", (inputs[0], ""), (inputs[1], ""));
+        Lookup2d {
+            name: name.into(),
+            t,
+            watch,
+        }
+    }
+    /// Observe hook: the inputs at an accepted point.
+    fn observe(&mut self, w: &Miso, v: &View<'_>) {
+        let t = v.time();
+        self.watch[0].see(v.x(w.u1), t);
+        self.watch[1].see(v.x(w.u2), t);
+    }
+    /// Warnings hook.
+    fn warnings(&self, r: &mut dyn FnMut(String)) {
+        report(&self.watch, r);
     }
 }
 
 impl Component for Lookup2d {
     type Wiring = Miso;
+    const HOOKS: Hooks<Self> = Hooks {
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
+        ..Hooks::NONE
+    };
     fn descriptor(&self) -> &'static Descriptor {
         Self::DESCRIPTOR
     }

@@ -5,7 +5,7 @@ use super::{drives, table_error, Row, T_OUT, Y};
 use rcfsim_core::component::{Branch, Descriptor, FromParams, Hooks, Load, Mode, Setup, View};
 use rcfsim_core::error::{BuildError, ComponentError};
 use rcfsim_core::param::{check_param, Constraint, ParamDefault, ParamSpec, ParamValues};
-use rcfsim_core::table::{CsvData, Table1};
+use rcfsim_core::table::{AxisWatch, CsvData, Table1};
 use rcfsim_core::Component;
 use std::path::Path;
 
@@ -270,11 +270,15 @@ impl Component for Ramp {
 // ---------------------------------------------------------------------------
 
 /// A signal source from a time table (a drive cycle): linear between the
-/// rows, held beyond the ends; every row is a breakpoint.
+/// rows, held beyond the ends; every row is a breakpoint. A run that
+/// passes the table's end (or starts before its first row) is reported
+/// once after the run (`Hooks::warnings`).
 #[derive(Debug, Clone)]
 pub struct TimeTable {
     name: String,
     t: Table1,
+    /// The time at the accepted points.
+    watch: AxisWatch,
 }
 
 impl FromParams for TimeTable {
@@ -313,7 +317,22 @@ impl FromParams for TimeTable {
 impl TimeTable {
     /// A time-table source.
     pub fn new(name: &str, t: Table1) -> Self {
-        TimeTable { name: name.into(), t }
+        let watch = t.watch("time table", "time", "s");
+        TimeTable {
+            name: name.into(),
+            t,
+            watch,
+        }
+    }
+    /// Observe hook: the time of an accepted point.
+    fn observe(&mut self, _w: &Row, v: &View<'_>) {
+        self.watch.see(v.time(), v.time());
+    }
+    /// Warnings hook.
+    fn warnings(&self, report: &mut dyn FnMut(String)) {
+        if let Some(m) = self.watch.warning() {
+            report(m);
+        }
     }
     /// The next row's time.
     fn breakpoint(&self, t: f64) -> Option<f64> {
@@ -326,6 +345,8 @@ impl Component for TimeTable {
     type Wiring = Row;
     const HOOKS: Hooks<Self> = Hooks {
         next_breakpoint: Some(Self::breakpoint),
+        observe: Some(Self::observe),
+        warnings: Some(Self::warnings),
         ..Hooks::NONE
     };
     fn descriptor(&self) -> &'static Descriptor {
