@@ -392,3 +392,184 @@ fn generator_map_with_advisor_scaling_and_sign() {
     // The file's own electrical output at the unscaled point, × 0.5 × 2.
     assert!((-pe - 33216.687).abs() < 1e-3, "{pe}");
 }
+
+/// A map machine drawing `p_watts` (100 rad/s held by a speed source, the
+/// torque command ramped to P·η/ω over 1 s, constant η = 0.9) from 12 V
+/// behind 0.1 Ω, `cap` across the bus (or none), run by the command line
+/// with `options`: the CSV's rows and standard error.
+fn cpl_run(p_watts: f64, cap: Option<&str>, options: &str) -> (Vec<Vec<f64>>, String) {
+    let torque = p_watts * 0.9 / 100.0;
+    cpl_deck(
+        &format!("Acmd cmd ramp duration=1 height={torque}\n"),
+        cap,
+        options,
+        "10m 2",
+    )
+}
+
+/// [`cpl_run`] with the command's lines `cmd` (driving node `cmd`) and
+/// the `.tran` arguments.
+fn cpl_deck(cmd: &str, cap: Option<&str>, options: &str, tran: &str) -> (Vec<Vec<f64>>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("cpl.cir");
+    let out = dir.path().join("cpl.csv");
+    let cap = cap.map_or(String::new(), |c| format!("Cb dc 0 {c}\n"));
+    std::fs::write(
+        &deck,
+        format!(
+            "constant-power load\nV1 src 0 12\nR1 src dc 0.1\n{cap}{cmd}\
+             AM dc 0 shaft cmd map_machine tau_max=100 p_max=10k eta=0.9\nAw shaft 0 speed_source value=100\n\
+             .options {options}\n.tran {tran}\n.print tran v(dc) am.p_elec am.i am.derate\n.end\n"
+        ),
+    )
+    .unwrap();
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_rcfsim"))
+        .args(["run", deck.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert!(r.status.success(), "{options}, {cap}: {stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,v(dc),am.p_elec,am.i,am.derate"));
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (rows, stderr)
+}
+
+/// Issue 11, item 9: 600 W demanded from 12 V behind 0.1 Ω, whose maximum
+/// power is 12²/(4·0.1) = 360 W. Above v_min (1 V by default) no bus
+/// voltage serves 600 W (v·(12 − v)/0.1 = 600 has no real root); below it
+/// the machine is a constant impedance, i = P·v/v_min²:
+///
+/// ```text
+/// (12 − v)/0.1 = 600·v/1²  ⇒  v = 12/(1 + 0.1·600/1²) = 12/61 = 0.196721… V
+/// P_drawn = v·i = 600·(v/v_min)² = 600·(12/61)² = 23.2196… W
+/// ```
+///
+/// At a fixed step without a bus capacitor (the fold jumped in one step,
+/// the law switched on the solution found below v_min), and with 10 mF on
+/// the bus at a fixed step and adaptively (the collapse a transient through
+/// v_min, Gear-2 damping its stiff 16 µs mode): every row's bus voltage is
+/// positive (it was −48 V, 600 A), the last row is the closed form to
+/// 1e-6, and one warning names the machine and the first time, once the
+/// ramp passes 360 W at t = 0.6 s.
+#[test]
+fn constant_power_load_past_the_maximum_power_point_is_derated() {
+    let (v_star, p_star) = (12.0 / 61.0, 600.0 * (12.0_f64 / 61.0).powi(2));
+    for (cap, options) in [
+        (None, "method=gear2"),
+        (Some("10m"), "method=gear2"),
+        (Some("10m"), "method=gear2 stepping=adaptive"),
+    ] {
+        let (rows, stderr) = cpl_run(600.0, cap, options);
+        assert_eq!(rows.len(), 201, "{options}");
+        for r in &rows {
+            assert!(
+                r[1] > 0.0 && r[3] >= 0.0,
+                "{options}, {cap:?}: t = {} s, v = {} V, i = {} A",
+                r[0],
+                r[1],
+                r[3]
+            );
+        }
+        let last = rows.last().unwrap();
+        let (v, p_elec, i) = (last[1], last[2], last[3]);
+        let rel = |a: f64, b: f64| (a - b).abs() / b;
+        assert!(rel(v, v_star) < 1e-6, "{options}, {cap:?}: v = {v}, {v_star}");
+        assert!(
+            rel(v * i, p_star) < 1e-6 && rel(p_elec, p_star) < 1e-6,
+            "{options}, {cap:?}: {p_elec} W"
+        );
+        assert!(
+            rel(last[4], (v_star).powi(2)) < 1e-6,
+            "the derating (v/v_min)²: {}",
+            last[4]
+        );
+        let lines: Vec<&str> = stderr.lines().collect();
+        assert_eq!(lines.len(), 1, "{stderr}");
+        let w = lines[0];
+        assert!(w.contains(": 'AM': DC voltage below v_min = 1 V (first at t = "), "{w}");
+        let first: f64 = w
+            .split("first at t = ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(first > 0.6 && first < 0.7, "{w}");
+        let lowest: f64 = w
+            .split("lowest ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(lowest > 0.0 && lowest <= v_star * (1.0 + 1e-5), "{w}");
+    }
+}
+
+/// 200 W from the same source is within its maximum power: the bus sits on
+/// the constant-power branch's upper root of v·(12 − v)/0.1 = 200,
+/// v = (12 + √(144 − 4·0.1·200))/2 = 10 V, the power drawn exactly 200 W,
+/// at a fixed step and adaptively, with no warning.
+#[test]
+fn constant_power_load_within_the_maximum_power_point_is_exact() {
+    let v_star = (12.0 + (144.0_f64 - 4.0 * 0.1 * 200.0).sqrt()) / 2.0;
+    for options in ["method=gear2", "method=gear2 stepping=adaptive", "method=trap"] {
+        let (rows, stderr) = cpl_run(200.0, None, options);
+        let last = rows.last().unwrap();
+        assert!((last[1] - v_star).abs() < 1e-9 * v_star, "{options}: {last:?}");
+        assert!((last[1] * last[3] - 200.0).abs() < 1e-9 * 200.0, "{options}: {last:?}");
+        assert_eq!(last[4], 1.0);
+        assert_eq!(stderr, "", "{options}");
+    }
+}
+
+/// Derated, the bus stays low while the demand falls (at 200 W the
+/// impedance v_min²/P still puts it at 12/21 V, below v_min: a collapsed
+/// bus is one of the demand's three operating points) until the impedance's
+/// operating point 12/(1 + 0.1·P) rises above v_min, below P = 110 W; the
+/// machine then draws its demand again, and at no demand the bus is at
+/// 12 V. One warning for the whole excursion.
+#[test]
+fn derated_load_recovers_when_its_demand_falls() {
+    let cmd = "Au u1 ramp duration=1 height=5.4\nAd u2 ramp t0=1.5 duration=2 height=-5.4\n\
+               Acmd u1 u2 cmd sum\n";
+    let (rows, stderr) = cpl_deck(cmd, Some("10m"), "method=gear2", "10m 4");
+    assert!(rows.iter().all(|r| r[1] > 0.0), "a negative bus voltage");
+    let at = |t: f64| rows.iter().find(|r| (r[0] - t).abs() < 1e-9).unwrap();
+    // At 2.5 s the demand is 300 W, falling: still derated, v = 12/(1 + 0.1·300)
+    // but for the capacitor's current C·dv/dt (0.4 V/s through 310 S: 1e-5 V).
+    let r = at(2.5);
+    assert!((r[1] - 12.0 / 31.0).abs() < 3e-5 && r[4] < 1.0, "{r:?}");
+    // Recovered below 110 W (t > 3.3 s); at 4 s no demand: 12 V, full law.
+    let r = at(3.4);
+    assert!(r[4] == 1.0 && r[1] > 1.0, "{r:?}");
+    let r = at(4.0);
+    assert!((r[1] - 12.0).abs() < 1e-9 && r[4] == 1.0 && r[2].abs() < 1e-9, "{r:?}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
+/// 600 W demanded from t = 0: the operating point, and a UIC start (whose
+/// bus starts at the initial guess, 0 V), are the derated point 12/61 V
+/// already in the t = 0 row, never the −48 V the current held at
+/// P/v_min finds.
+#[test]
+fn constant_power_load_past_the_maximum_power_point_from_the_start() {
+    for tran in ["10m 0.1", "10m 0.1 uic"] {
+        let (rows, stderr) = cpl_deck("Acmd cmd constant value=5.4\n", None, "method=gear2", tran);
+        for r in &rows {
+            assert!((r[1] - 12.0 / 61.0).abs() < 1e-12, "{tran}: {r:?}");
+        }
+        assert!(
+            stderr.contains("(first at t = 0 s; lowest 0.196721 V)"),
+            "{tran}: {stderr}"
+        );
+    }
+}

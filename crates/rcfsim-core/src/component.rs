@@ -136,10 +136,11 @@ pub struct Hooks<C: Component> {
     /// region, an accumulated quantity); report a discrete change with
     /// [`Accept::discontinuity`] or [`Accept::switch`].
     pub accept: Option<AcceptHook<C>>,
-    /// At the operating point (or the initial state of a UIC transient),
-    /// and before a step that starts on an event: make the discrete state
-    /// consistent with the solution; true if it changed (the point is
-    /// solved again).
+    /// At the operating point (`Mode::Dc`), the initial state of a UIC
+    /// transient (`Mode::InitUic`: the initial conditions, nothing solved
+    /// yet), and before a step that starts on an event (`Mode::Tran`): make
+    /// the discrete state consistent with the solution; true if it changed
+    /// (the point is solved again).
     pub settle: Option<SettleHook<C>>,
     /// Own convergence test after a Newton iteration (beyond the unknowns'
     /// tolerances).

@@ -179,11 +179,11 @@ impl Gear {
     }
 
     /// Settle hook: the direction of the solution's power. A lossless
-    /// gear, which has no events, takes it at the operating point (Dc
-    /// mode) only, not at the start of a step that begins on another
+    /// gear, which has no events, takes it at the operating point or the
+    /// UIC start only, not at the start of a step that begins on another
     /// component's event.
     fn settle_direction(&mut self, w: &GearWiring, v: &View<'_>) -> bool {
-        if !self.eff.is_lossy() && v.mode() != Mode::Dc {
+        if !self.eff.is_lossy() && v.mode() == Mode::Tran {
             return false;
         }
         let p = self.power_a(w, v);

@@ -93,7 +93,7 @@ impl Simulator {
             for &(u, v) in &self.newton.node_ic {
                 self.sol.x[u.0 as usize] = v;
             }
-            self.settle();
+            self.settle(Mode::InitUic);
             let p = Point {
                 mode: Mode::InitUic,
                 ..Point::dc(1.0, 0.0, 0)

@@ -35,7 +35,7 @@ impl Simulator {
         }
         self.op_solve()?;
         for _ in 0..20 {
-            if !self.settle() {
+            if !self.settle(Mode::Dc) {
                 return Ok(());
             }
             self.op_solve()?;
@@ -58,10 +58,12 @@ impl Simulator {
     }
 
     /// Every component makes its discrete state consistent with the DC
-    /// solution; returns whether any changed.
-    pub(crate) fn settle(&mut self) -> bool {
+    /// solution (`Mode::Dc`) or, under UIC, with the initial conditions
+    /// before anything is solved (`Mode::InitUic`: a node without `.ic` is
+    /// only the initial guess there); returns whether any changed.
+    pub(crate) fn settle(&mut self, mode: Mode) -> bool {
         let mut changed = false;
-        let v = self.sol.view(0.0, 0.0, Mode::Dc);
+        let v = self.sol.view(0.0, 0.0, mode);
         for i in 0..self.comps.len() {
             changed |= self.comps.get_mut(i).settle(&v);
         }

@@ -2,8 +2,10 @@
 //! and generator), a torque source on the shaft and a power sink or source
 //! on the DC bus.
 
+use super::UnderVoltage;
 use rcfsim_core::component::{
-    Branch, BranchKind, Descriptor, FromParams, Hooks, Load, QuantityDecl, Setup, TerminalDecl, View,
+    switch_state, Accept, Branch, BranchKind, Descriptor, FromParams, Hooks, Load, Mode, QuantityDecl, Setup,
+    TerminalDecl, View,
 };
 use rcfsim_core::domain::Domain;
 use rcfsim_core::error::{BuildError, ComponentError};
@@ -67,7 +69,8 @@ static PARAMS: [ParamSpec; 11] = [
         "v_min",
         "V",
         ParamDefault::Value(1.0),
-        "bus voltage below which the current is computed at v_min",
+        "bus voltage below which the machine is a constant impedance: torque and power × (v/v_min)², \
+         i = P·v/v_min² (a warning says when)",
     )
     .constraint(Constraint::Positive),
     ParamSpec::new(
@@ -93,8 +96,12 @@ static PARAMS: [ParamSpec; 11] = [
     )
     .constraint(Constraint::Range(-1.0, 1.0)),
 ];
-const QUANTITIES: [QuantityDecl; 6] = [
-    QuantityDecl::new("torque", "N*m", "shaft torque delivered (the command within the limit)"),
+const QUANTITIES: [QuantityDecl; 7] = [
+    QuantityDecl::new(
+        "torque",
+        "N*m",
+        "shaft torque delivered (the command within the limit, derated below v_min)",
+    ),
     QuantityDecl::new("w", "rad/s", "shaft speed"),
     QuantityDecl::new("p_mech", "W", "mechanical power delivered, torque·ω"),
     QuantityDecl::new(
@@ -104,15 +111,23 @@ const QUANTITIES: [QuantityDecl; 6] = [
     ),
     QuantityDecl::new("i", "A", "bus current into p"),
     QuantityDecl::new("limit", "N*m", "torque limit at this speed, min(tau_max, p_max/|ω|)"),
+    QuantityDecl::new(
+        "derate",
+        "1",
+        "the bus-voltage derating of torque and power: 1, or (v/v_min)² below v_min",
+    ),
 ];
 
 /// An efficiency-map machine (the thesis's traction motor and generator):
 /// the torque follows the command signal within `±min(τmax, Pmax/|ω|)`;
 /// the bus supplies `P_m/η` when motoring (`P_m = τ·ω > 0`) and receives
 /// `|P_m|·η` when generating, `η` from a 2-D map of (speed, torque) or a
-/// constant. The bus current is `P_e/v` (`v` floored at `v_min`). Beyond
-/// the map's axes η holds its edge values; an accepted point beyond one is
-/// reported once after the run (`Hooks::warnings`).
+/// constant. The bus current is `P_e/v`. Below `v_min` the torque and the
+/// power scale by `(v/v_min)²`, a constant impedance ([`UnderVoltage`]): a
+/// demand beyond the source's maximum power point settles at a low positive
+/// bus voltage, with a warning. Beyond the map's axes η holds its
+/// edge values; an accepted point beyond one is reported once after the
+/// run (`Hooks::warnings`).
 #[derive(Debug, Clone)]
 pub struct MapMachine {
     name: String,
@@ -122,7 +137,13 @@ pub struct MapMachine {
     map: Option<EfficiencyMap>,
     /// +1: the map's torque axis is the delivered torque; −1: the absorbed.
     map_sign: f64,
-    v_min: f64,
+    /// The derating below `v_min`, and the accepted points below it.
+    uv: UnderVoltage,
+    /// The law below `v_min` holds (a discrete state, switched where the
+    /// accepted bus voltage crosses it).
+    derated: bool,
+    /// Between a UIC start's initial load and its observation at t = 0.
+    uic_start: bool,
 }
 
 /// An efficiency map with its inputs watched at the accepted points.
@@ -166,7 +187,7 @@ impl FromParams for MapMachine {
     /// Reads the map file if given.
     fn from_params(name: &str, p: &ParamValues) -> Result<Self, BuildError> {
         let mut m = Self::new(name, p.get("tau_max"), p.get("p_max"), p.get("eta"))?;
-        m.v_min = p.get("v_min");
+        m.uv = UnderVoltage::new(p.get("v_min"));
         if let Some(path) = p.text("map") {
             let err = |e: TableError| BuildError::Reference {
                 component: name.into(),
@@ -199,7 +220,9 @@ impl MapMachine {
             eta: check_param(params, name, "eta", eta)?,
             map: None,
             map_sign: 1.0,
-            v_min: 1.0,
+            uv: UnderVoltage::new(1.0),
+            derated: false,
+            uic_start: false,
         })
     }
     /// With an efficiency map `η(ω, τ)`.
@@ -213,23 +236,99 @@ impl MapMachine {
         self.map = Some(EfficiencyMap { table: map, watch });
         self
     }
-    /// Observe hook: the map's inputs at an accepted point, `(ω, ±τ)` as
-    /// [`MapMachine::efficiency`] looks them up.
+    /// [`Component::load`] while derated: `τ = s·τ₀` and `P_e = s·P_e(ω, τ₀)`
+    /// with `s = (v/v_min)²` (η at the commanded point), so the bus current
+    /// `i = P_e(ω, τ₀)·v/v_min²` is linear in `v`, a constant impedance.
+    fn load_derated(
+        &self,
+        wr: &MapMachineWiring,
+        l: &mut Load<'_>,
+        v: f64,
+        (tau0, dtau0_w, dtau0_c): (f64, f64, f64),
+    ) -> Result<(), ComponentError> {
+        let (p, n, w, c) = (wr.p, wr.n, wr.shaft, wr.cmd);
+        let (wv, cv) = (l.x(w), l.x(c));
+        let (s, _) = self.uv.scale(v);
+        let (pe0, dpe_w, dpe_t) = self.electrical(wv, tau0);
+        let vm2 = self.uv.v_min() * self.uv.v_min();
+        // i = P_e0·v/v_min², linear in v.
+        let i = pe0 * v / vm2;
+        let di_dv = pe0 / vm2;
+        let di_dw = (dpe_w + dpe_t * dtau0_w) * v / vm2;
+        let di_dc = dpe_t * dtau0_c * v / vm2;
+        let g = [di_dv, -di_dv, di_dw, di_dc];
+        for (k, &gk) in g.iter().enumerate() {
+            l.add_g(wr.bus[0][k], gk);
+            l.add_g(wr.bus[1][k], -gk);
+        }
+        let bi = di_dv * v + di_dw * wv + di_dc * cv - i;
+        l.add_b(p, bi);
+        l.add_b(n, -bi);
+        // Shaft: −s·τ₀ into the terminal. Its slope in v (2v/v_min²·τ₀) has no
+        // matrix entry: one more entry reorders the sparse LU of every circuit
+        // with a map machine and moves its results by rounding; Newton
+        // converges on the true residual all the same, linearly while derated.
+        let (tau, dtau_w, dtau_c) = (s * tau0, s * dtau0_w, s * dtau0_c);
+        l.add_g(wr.w_w, -dtau_w);
+        l.add_g(wr.w_c, -dtau_c);
+        l.add_b(w, -dtau_w * wv - dtau_c * cv + tau);
+        Ok(())
+    }
+    /// Whether the solution in `v` calls for the derated law: its bus below
+    /// `v_min`.
+    fn wants_derating(&self, wr: &MapMachineWiring, v: &View<'_>) -> bool {
+        self.uv.below(v.across(wr.p, wr.n))
+    }
+    /// Event hook: a solution on the other side of `v_min` than the present
+    /// law. Reported at the step's start, so that the step is redone from
+    /// there in the other state: at a fold the bus jumps, with no crossing
+    /// to locate.
+    fn event(&self, wr: &MapMachineWiring, v: &View<'_>) -> Option<f64> {
+        (self.wants_derating(wr, v) != self.derated).then(|| v.time_prev())
+    }
+    /// Settle hook: the law the solution calls for (not from the initial
+    /// conditions of a UIC start: a bus without `.ic` is at its initial
+    /// guess, 0 V, until the start is solved).
+    fn settle_law(&mut self, wr: &MapMachineWiring, v: &View<'_>) -> bool {
+        if v.mode() == Mode::InitUic {
+            return false;
+        }
+        let next = self.wants_derating(wr, v);
+        switch_state(&mut self.derated, next)
+    }
+    /// Accept hook: the law of the accepted point (it holds already unless
+    /// the event could not be landed on).
+    fn accept_step(&mut self, wr: &MapMachineWiring, a: &mut Accept<'_>) {
+        let next = self.wants_derating(wr, a.view());
+        a.switch(&mut self.derated, next);
+    }
+    /// With full power down to `v_min` (V; checked against the parameter
+    /// table), derated below it.
+    pub fn with_v_min(mut self, v_min: f64) -> Result<Self, BuildError> {
+        self.uv = UnderVoltage::new(check_param(Self::DESCRIPTOR.params, &self.name, "v_min", v_min)?);
+        Ok(self)
+    }
+    /// Observe hook: the bus voltage, and the map's inputs `(ω, ±τ₀)` as
+    /// [`MapMachine::efficiency`] looks them up (at the commanded torque,
+    /// also while derated), at an accepted point.
     fn observe(&mut self, wr: &MapMachineWiring, v: &View<'_>) {
-        let (tau, w, _, _) = self.values(wr, v);
-        let sign = self.map_sign;
+        // A UIC start is observed at t = 0 once it is solved.
+        self.uic_start = false;
+        let (w, u) = (v.x(wr.shaft), v.across(wr.p, wr.n));
+        let tau = self.torque(w, v.x(wr.cmd)).0;
+        let (sign, t) = (self.map_sign, v.time());
+        self.uv.see(u, t);
         if let Some(m) = &mut self.map {
-            let t = v.time();
             m.watch[0].see(w, t);
             m.watch[1].see(sign * tau, t);
         }
     }
-    /// Warnings hook: each map input that left its axis, once.
+    /// Warnings hook: the bus below v_min, each map input that left its
+    /// axis; once each.
     fn warnings(&self, report: &mut dyn FnMut(String)) {
-        for a in self.map.iter().flat_map(|m| &m.watch) {
-            if let Some(m) = a.warning() {
-                report(m);
-            }
+        let map = self.map.iter().flat_map(|m| &m.watch).map(AxisWatch::warning);
+        for m in [self.uv.warning()].into_iter().chain(map).flatten() {
+            report(m);
         }
     }
     /// Limit and its slope in ω.
@@ -279,18 +378,31 @@ impl MapMachine {
             (pm * e, tau * e + pm * ew, w * e + pm * et)
         }
     }
-    /// `(τ, ω, P_e, v(p) − v(n))`.
+    /// `(τ, ω, P_e, v(p) − v(n))`, derated while the law below `v_min` holds.
     fn values(&self, wr: &MapMachineWiring, v: &View<'_>) -> (f64, f64, f64, f64) {
-        let (wv, cv) = (v.x(wr.shaft), v.x(wr.cmd));
+        let (wv, cv, u) = (v.x(wr.shaft), v.x(wr.cmd), v.across(wr.p, wr.n));
         let tau = self.torque(wv, cv).0;
         let pe = self.electrical(wv, tau).0;
-        (tau, wv, pe, v.across(wr.p, wr.n))
+        let s = self.derate(u);
+        (tau * s, wv, pe * s, u)
+    }
+    /// The scale of torque and power at the bus voltage `u`: 1, or
+    /// `(u/v_min)²` while derated.
+    fn derate(&self, u: f64) -> f64 {
+        if self.derated {
+            self.uv.scale(u).0
+        } else {
+            1.0
+        }
     }
 }
 
 impl Component for MapMachine {
     type Wiring = MapMachineWiring;
     const HOOKS: Hooks<Self> = Hooks {
+        accept: Some(Self::accept_step),
+        settle: Some(Self::settle_law),
+        event_time: Some(Self::event),
         observe: Some(Self::observe),
         warnings: Some(Self::warnings),
         ..Hooks::NONE
@@ -330,12 +442,26 @@ impl Component for MapMachine {
         let (p, n, w, c) = (wr.p, wr.n, wr.shaft, wr.cmd);
         let (wv, cv) = (l.x(w), l.x(c));
         let v_raw = l.x(p) - l.x(n);
-        let (v, dv_on) = if v_raw > self.v_min {
+        let (tau, dtau_w, dtau_c) = self.torque(wv, cv);
+        match l.mode() {
+            Mode::InitUic => self.uic_start = true,
+            // The solve that makes a UIC start consistent: no accepted point
+            // has set the law yet, and the initial guess (0 V) is no state of
+            // the bus. From its second iteration the law follows the
+            // iterate, and the last one's is the state the start keeps.
+            Mode::Tran if self.uic_start && l.iteration() > 0 => self.derated = self.uv.below(v_raw),
+            _ => {}
+        }
+        if self.derated {
+            return self.load_derated(wr, l, v_raw, (tau, dtau_w, dtau_c));
+        }
+        // An iterate below v_min draws P_e/v_min (a Newton aid: a solution
+        // there switches to the derated law).
+        let (v, dv_on) = if v_raw > self.uv.v_min() {
             (v_raw, 1.0)
         } else {
-            (self.v_min, 0.0)
+            (self.uv.v_min(), 0.0)
         };
-        let (tau, dtau_w, dtau_c) = self.torque(wv, cv);
         let (pe, dpe_w, dpe_t) = self.electrical(wv, tau);
         // Bus current into p: i = P_e/v.
         let i = pe / v;
@@ -363,8 +489,11 @@ impl Component for MapMachine {
             1 => w,
             2 => tau * w,
             3 => pe,
-            4 => pe / u.max(self.v_min),
-            _ => self.limit(w).0,
+            // Derated: i = P_e0·u/v_min², exactly s·P_e0/u where u ≠ 0.
+            4 if self.derated => self.electrical(w, self.torque(w, v.x(wr.cmd)).0).0 * u / self.uv.v_min().powi(2),
+            4 => pe / u.max(self.uv.v_min()),
+            5 => self.limit(w).0,
+            _ => self.derate(u),
         }
     }
     fn dissipated_power(&self, wr: &MapMachineWiring, v: &View<'_>) -> f64 {

@@ -7,6 +7,11 @@
 //! - [`Pmsm`] (`pmsm`): the PMSM dq model behind an averaged inverter; a
 //!   conditional heat port.
 //!
+//! Below its `v_min` a map machine is a constant impedance, its torque and
+//! power derated by `(v/v_min)²` ([`UnderVoltage`], `undervoltage`), and it
+//! warns once after the run. The PMSM's inverter is bounded by its bus
+//! already (`|v_dq| ≤ v_dc/√3` with `vlimit=1`).
+//!
 //! The heat ports are Modelica's conditional heat ports: the terminal
 //! `heat`, present with the flag parameter `heat=1`
 //! ([`HeatPort`](crate::generic::HeatPort)).
@@ -14,7 +19,9 @@
 mod dc;
 mod map;
 mod pmsm;
+mod undervoltage;
 
 pub use dc::{DcMachine, DcMachineWiring};
 pub use map::{MapMachine, MapMachineWiring};
 pub use pmsm::{Pmsm, PmsmWiring};
+pub use undervoltage::UnderVoltage;
