@@ -201,3 +201,21 @@ fn pythons_csv_module_reads_the_table() {
     assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
     assert_eq!(String::from_utf8_lossy(&py.stdout).trim(), "6");
 }
+
+/// A case a `.stop` ended is `stopped` in the table, with its instant:
+/// r·c·ln 2 for the RC stopped at half its supply.
+#[test]
+fn stopped_cases_carry_their_stop_time() {
+    let deck = DECK.replace(".end", ".stop when v(out) > 0.5\n.end");
+    let (dir, _) = setup(&deck);
+    let o = rcfsim(dir.path(), &["run", "sweep.cir", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut t = csv::Reader::from_reader(&o.stdout[..]);
+    for row in t.records() {
+        let row = row.unwrap();
+        let (r, c): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
+        assert_eq!(&row[3], "stopped");
+        let stop: f64 = row[4].parse().unwrap();
+        assert!((stop - r * c * 2f64.ln()).abs() < 1e-5 * r * c, "{r} {c}: {stop}");
+    }
+}
