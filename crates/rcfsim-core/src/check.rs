@@ -51,10 +51,17 @@ impl Circuit {
             if t == crate::component::Branch::REFERENCE {
                 g
             } else {
-                self.conns[ci][t].unwrap_or(g)
+                self.terminal_node(ci, t).unwrap_or(g)
             }
         };
-        let branches: Vec<_> = (0..self.comps.len()).map(|ci| self.comps[ci].topology()).collect();
+        // Every component's branches in one list: `branches[start[ci]..start[ci + 1]]`.
+        let (mut flat, mut start) = (Vec::new(), Vec::with_capacity(self.comps.len() + 1));
+        start.push(0);
+        for c in &self.comps {
+            flat.extend(c.topology());
+            start.push(flat.len());
+        }
+        let branches: Vec<&[crate::component::Branch]> = start.windows(2).map(|w| &flat[w[0]..w[1]]).collect();
 
         // Loops of ideal across sources (always singular), then with
         // inductors (singular at the operating point).
@@ -95,7 +102,7 @@ impl Circuit {
         for i in 0..n {
             if dsu.find(i) != dsu.find(g) {
                 return Err(BuildError::FloatingNode {
-                    node: self.nodes[i].name.clone(),
+                    node: self.node_name(i).to_string(),
                     connections: self.connections_of(i),
                 });
             }
@@ -129,8 +136,8 @@ impl Circuit {
                     }
                 }
                 return Err(BuildError::NoDcPath {
-                    node: self.nodes[first].name.clone(),
-                    nodes: quoted_list(island.iter().map(|&i| self.nodes[i].name.as_str())),
+                    node: self.node_name(first).to_string(),
+                    nodes: quoted_list(island.iter().map(|&i| self.node_name(i))),
                     capacitors: quoted_list(caps.iter().map(String::as_str)),
                 });
             }
@@ -153,7 +160,7 @@ impl Circuit {
                     let group = dsu.find(i);
                     let mut members: Vec<String> = Vec::new();
                     for (ci, bs) in branches.iter().enumerate() {
-                        for b in bs {
+                        for b in bs.iter() {
                             let (ra, rb) = (dsu.find(node_of(ci, b.a)), dsu.find(node_of(ci, b.b)));
                             if (ra == group) != (rb == group) {
                                 members.push(self.comps[ci].name().to_string());
@@ -162,7 +169,7 @@ impl Circuit {
                     }
                     members.dedup();
                     return Err(BuildError::CutSet {
-                        node: self.nodes[i].name.clone(),
+                        node: self.node_name(i).to_string(),
                         components: members.join(", "),
                     });
                 }
@@ -173,9 +180,9 @@ impl Circuit {
 
     fn connections_of(&self, node: usize) -> String {
         let mut v = Vec::new();
-        for (ci, conn) in self.conns.iter().enumerate() {
-            for (t, n) in conn.iter().enumerate() {
-                if *n == Some(node) {
+        for ci in 0..self.comps.len() {
+            for (t, n) in self.conn(ci).enumerate() {
+                if n == Some(node) {
                     let c = &self.comps[ci];
                     v.push(format!("{}.{}", c.name(), c.terminals()[t].name));
                 }

@@ -9,28 +9,34 @@ use crate::instance::Unwired;
 use crate::integrate::StateStore;
 use crate::linsolve::{make_solver, FactorError};
 use crate::matrix::{PatternBuilder, Unknown};
+use crate::name_table::NameTable;
 // The reference-node names live with `Unknown::GROUND`, below the simulator;
 // re-exported here where they were first declared.
 pub use crate::matrix::{is_ground, GROUND_NAMES};
 use crate::sim::{Options, Simulator, UnknownInfo, UnknownKind};
-use std::collections::HashMap;
 
 #[derive(Debug, Clone)]
 pub(crate) struct NodeInfo {
-    pub name: String,
     pub domain: Domain,
-    /// `component.terminal` that first fixed the domain.
-    pub first: String,
+    /// The terminal that first fixed the domain: (component, terminal).
+    pub first: (u32, u32),
 }
+
+/// The reference node in [`Circuit`]'s connection list.
+const GROUND: u32 = u32::MAX;
 
 /// A circuit under construction.
 #[derive(Default)]
 pub struct Circuit {
     pub(crate) nodes: Vec<NodeInfo>,
-    node_map: HashMap<String, usize>,
+    /// Node names as first written, numbered as `nodes`.
+    node_names: NameTable,
     pub(crate) comps: Vec<Box<dyn Unwired>>,
-    comp_map: HashMap<String, usize>,
-    pub(crate) conns: Vec<Vec<Option<usize>>>,
+    comp_names: NameTable,
+    /// Node of every terminal, component after component (`GROUND` for the
+    /// reference); component `i`'s are `conn_nodes[conn_start[i]..conn_start[i + 1]]`.
+    conn_nodes: Vec<u32>,
+    conn_start: Vec<u32>,
 }
 
 impl Circuit {
@@ -43,70 +49,90 @@ impl Circuit {
     /// Node names are case-insensitive; `0` and `gnd` are the reference
     /// node. Returns the component's index (insertion order).
     pub fn add<C: Component>(&mut self, component: C, nodes: &[&str]) -> Result<usize, BuildError> {
-        let conn = self.connect(component.name(), Component::terminals(&component), nodes)?;
+        self.connect(component.name(), Component::terminals(&component), nodes)?;
         let id = self.comps.len();
-        self.comp_map.insert(component.name().to_ascii_lowercase(), id);
+        self.comp_names.insert(component.name());
         self.comps.push(Box::new(component));
-        self.conns.push(conn);
         Ok(id)
     }
 
-    /// Check the name, terminal count and domains; create nodes.
-    fn connect(
-        &mut self,
-        name: &str,
-        terms: &[TerminalDecl],
-        nodes: &[&str],
-    ) -> Result<Vec<Option<usize>>, BuildError> {
-        let name = name.to_string();
-        let key = name.to_ascii_lowercase();
-        if self.comp_map.contains_key(&key) {
-            return Err(BuildError::DuplicateComponent(name));
+    /// Check the name, terminal count and domains; create nodes and record
+    /// the connections.
+    fn connect(&mut self, name: &str, terms: &[TerminalDecl], nodes: &[&str]) -> Result<(), BuildError> {
+        if self.comp_names.get(name).is_some() {
+            return Err(BuildError::DuplicateComponent(name.to_string()));
         }
         if terms.len() != nodes.len() {
             return Err(BuildError::TerminalCount {
-                component: name,
+                component: name.to_string(),
                 expected: terms.len(),
                 terminals: terms.iter().map(|t| t.name).collect::<Vec<_>>().join(", "),
                 given: nodes.len(),
             });
         }
-        let mut conn = Vec::with_capacity(nodes.len());
-        for (t, node) in terms.iter().zip(nodes) {
+        if self.conn_start.is_empty() {
+            self.conn_start.push(0);
+        }
+        let ci = self.comps.len() as u32;
+        let old_conns = self.conn_nodes.len();
+        for (ti, (t, node)) in terms.iter().zip(nodes).enumerate() {
             if is_ground(node) {
-                conn.push(None);
+                self.conn_nodes.push(GROUND);
                 continue;
             }
-            let nkey = node.to_ascii_lowercase();
-            let tname = format!("{}.{}", name, t.name);
-            let idx = match self.node_map.get(&nkey) {
-                Some(&i) => {
-                    let info = &self.nodes[i];
-                    if info.domain != t.domain {
-                        return Err(BuildError::DomainMismatch {
-                            node: info.name.clone(),
-                            first: info.first.clone(),
-                            first_domain: info.domain,
-                            second: tname,
-                            second_domain: t.domain,
-                        });
-                    }
-                    i
+            let (i, added) = self.node_names.insert(node);
+            if added {
+                self.nodes.push(NodeInfo {
+                    domain: t.domain,
+                    first: (ci, ti as u32),
+                });
+            } else {
+                let info = &self.nodes[i];
+                if info.domain != t.domain {
+                    let e = BuildError::DomainMismatch {
+                        node: self.node_names.name(i).to_string(),
+                        first: self.terminal_label(info.first, name, terms),
+                        first_domain: info.domain,
+                        second: format!("{}.{}", name, t.name),
+                        second_domain: t.domain,
+                    };
+                    // Nodes created so far stay, as they always did.
+                    self.conn_nodes.truncate(old_conns);
+                    return Err(e);
                 }
-                None => {
-                    let i = self.nodes.len();
-                    self.nodes.push(NodeInfo {
-                        name: node.to_string(),
-                        domain: t.domain,
-                        first: tname,
-                    });
-                    self.node_map.insert(nkey, i);
-                    i
-                }
-            };
-            conn.push(Some(idx));
+            }
+            self.conn_nodes.push(i as u32);
         }
-        Ok(conn)
+        self.conn_start.push(self.conn_nodes.len() as u32);
+        Ok(())
+    }
+
+    /// `component.terminal` for terminal `(ci, t)`; `ci` may be the
+    /// component being connected (`name`, `terms`), not yet added.
+    fn terminal_label(&self, (ci, t): (u32, u32), name: &str, terms: &[TerminalDecl]) -> String {
+        match self.comps.get(ci as usize) {
+            Some(c) => format!("{}.{}", c.name(), c.terminals()[t as usize].name),
+            None => format!("{}.{}", name, terms[t as usize].name),
+        }
+    }
+
+    /// The nodes of component `ci`'s terminals, `None` for the reference.
+    pub(crate) fn conn(&self, ci: usize) -> impl Iterator<Item = Option<usize>> + '_ {
+        let (a, b) = (self.conn_start[ci] as usize, self.conn_start[ci + 1] as usize);
+        self.conn_nodes[a..b]
+            .iter()
+            .map(|&n| (n != GROUND).then_some(n as usize))
+    }
+
+    /// The node of terminal `t` of component `ci`, `None` for the reference.
+    pub(crate) fn terminal_node(&self, ci: usize, t: usize) -> Option<usize> {
+        let n = self.conn_nodes[self.conn_start[ci] as usize + t];
+        (n != GROUND).then_some(n as usize)
+    }
+
+    /// Name of node `i` as first written.
+    pub(crate) fn node_name(&self, i: usize) -> &str {
+        self.node_names.name(i)
     }
 
     /// Number of components added so far.
@@ -121,12 +147,12 @@ impl Circuit {
 
     /// Index of a component by name (case-insensitive).
     pub fn component_index(&self, name: &str) -> Option<usize> {
-        self.comp_map.get(&name.to_ascii_lowercase()).copied()
+        self.comp_names.get(name)
     }
 
     /// Node names in order of first connection.
     pub fn node_names(&self) -> impl Iterator<Item = &str> {
-        self.nodes.iter().map(|n| n.name.as_str())
+        (0..self.nodes.len()).map(|i| self.node_names.name(i))
     }
 
     /// Number of nodes (not counting the reference).
@@ -146,31 +172,28 @@ impl Circuit {
     /// Elaborate: number the unknowns, reserve slots and states, build the
     /// sparsity pattern and analyse it.
     pub fn build(self, opts: Options) -> Result<Simulator, BuildError> {
-        let Circuit {
-            nodes,
-            comps,
-            comp_map,
-            conns,
-            ..
-        } = self;
-        let mut unknowns: Vec<UnknownInfo> = nodes
+        let mut unknowns: Vec<UnknownInfo> = self
+            .nodes
             .iter()
             .enumerate()
             .map(|(i, n)| UnknownInfo {
-                label: format!("node '{}'", n.name),
-                name: n.name.clone(),
+                label: format!("node '{}'", self.node_names.name(i)),
+                name: self.node_names.name(i).to_string(),
                 nature: Nature::across(n.domain),
                 kind: UnknownKind::Node(i),
             })
             .collect();
-        let term_unknowns: Vec<Vec<Unknown>> = conns
-            .iter()
-            .map(|c| {
-                c.iter()
-                    .map(|n| n.map_or(Unknown::GROUND, |i| Unknown(i as u32)))
-                    .collect()
-            })
-            .collect();
+        let Circuit {
+            comps,
+            comp_names,
+            conn_nodes,
+            conn_start,
+            ..
+        } = self;
+        // The terminals' unknowns, flat as the connections (GROUND is
+        // Unknown::GROUND's number).
+        let term_unknowns: Vec<Unknown> = conn_nodes.into_iter().map(Unknown).collect();
+        let terminals = |ci: usize| &term_unknowns[conn_start[ci] as usize..conn_start[ci + 1] as usize];
         let mut int_unknowns: Vec<Vec<Unknown>> = Vec::with_capacity(comps.len());
         for (ci, c) in comps.iter().enumerate() {
             let mut v = Vec::new();
@@ -196,7 +219,7 @@ impl Circuit {
         let mut wirings = Vec::with_capacity(comps.len());
         for (ci, c) in comps.iter().enumerate() {
             let lookup = |name: &str| -> Option<OtherComponent<'_>> {
-                let &i = comp_map.get(&name.to_ascii_lowercase())?;
+                let i = comp_names.get(name)?;
                 (i != ci).then(|| OtherComponent {
                     descriptor: comps[i].descriptor(),
                     internals: &int_unknowns[i],
@@ -205,7 +228,7 @@ impl Circuit {
             };
             let mut s = Setup {
                 index: ci,
-                terminals: &term_unknowns[ci],
+                terminals: terminals(ci),
                 terminal_decls: c.terminals(),
                 internals: &int_unknowns[ci],
                 pattern: &mut pattern,

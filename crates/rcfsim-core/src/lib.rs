@@ -88,6 +88,7 @@ pub mod integrate;
 pub mod linsolve;
 pub mod matrix;
 pub mod measure;
+pub mod name_table;
 pub mod ordering;
 pub mod param;
 pub mod record;

@@ -141,7 +141,12 @@ impl ParamValues {
         given: &[(&str, f64)],
         texts: &[(&str, String)],
     ) -> Result<Self, BuildError> {
-        let mut text_vals: Vec<Option<String>> = vec![None; specs.len()];
+        // Empty when no text is given (most components): read as all `None`.
+        let mut text_vals: Vec<Option<String>> = if texts.is_empty() {
+            Vec::new()
+        } else {
+            vec![None; specs.len()]
+        };
         for (name, t) in texts {
             let k = find_param(specs, component, name)?;
             if !specs[k].is_text() {
@@ -180,7 +185,7 @@ impl ParamValues {
             is_given[k] = true;
         }
         for (k, s) in specs.iter().enumerate() {
-            if s.default == ParamDefault::Required && values[k].is_none() && texts[k].is_none() {
+            if s.default == ParamDefault::Required && values[k].is_none() && texts.get(k).is_none_or(Option::is_none) {
                 return Err(BuildError::MissingParameter {
                     component: component.to_string(),
                     param: s.name.to_string(),
@@ -190,7 +195,7 @@ impl ParamValues {
         Ok(ParamValues {
             specs,
             values,
-            texts: vec![None; specs.len()],
+            texts: Vec::new(),
             given: is_given,
         })
     }
@@ -214,7 +219,7 @@ impl ParamValues {
 
     /// A text or file parameter (a file as a path).
     pub fn text(&self, name: &str) -> Option<&str> {
-        self.texts[self.idx(name)].as_deref()
+        self.texts.get(self.idx(name)).and_then(Option::as_deref)
     }
 
     /// A flag parameter ([`Constraint::Flag`]).
@@ -225,7 +230,7 @@ impl ParamValues {
     /// True when the user gave the parameter.
     pub fn given(&self, name: &str) -> bool {
         let k = self.idx(name);
-        self.given[k] || self.texts[k].is_some()
+        self.given[k] || self.texts.get(k).is_some_and(Option::is_some)
     }
 }
 

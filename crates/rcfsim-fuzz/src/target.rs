@@ -20,8 +20,8 @@ use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::{self, DeckError};
 use rcfsim_netlist::names::ColumnByName;
 use rcfsim_netlist::{
-    looks_numeric, parse_number, parse_str, tokenize, Arg, ArgList, Expr, FileId, Scope, SourceFile, SourceMap,
-    Statement, TokenKind, Value, ValueKind,
+    looks_numeric, parse_number, parse_str, tokenize, Arg, Expr, FileId, Scope, SourceFile, SourceMap, Statement,
+    TokenKind, Value, ValueKind,
 };
 use std::path::Path;
 
@@ -427,7 +427,6 @@ fn walk(statements: &[Statement], scope: &Scope<'_>) {
         match s {
             Statement::Element(e) => {
                 let _ = e.letter();
-                let _ = ArgList::parse(&e.nodes_and_args);
                 for arg in &e.args {
                     let _ = arg.source_text();
                     match arg {

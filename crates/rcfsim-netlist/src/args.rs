@@ -15,6 +15,7 @@ use crate::expr::{EvalError, Expr, ExprError};
 use crate::lexer::{describe, Token, TokenKind};
 use crate::number::{looks_numeric, parse_number};
 use crate::scope::Scope;
+use crate::short::ShortStr;
 use crate::source::Span;
 use rcfsim_core::suggest::suggest;
 
@@ -30,8 +31,9 @@ pub enum ValueKind {
     /// Any other word: a name (`out`, `DC`, `dmod`, `trap`), or something
     /// the elaborator will reject.
     Word,
-    /// A `{…}` or `'…'` expression, already parsed.
-    Expr(Expr),
+    /// A `{…}` or `'…'` expression, already parsed (boxed: most values
+    /// are numbers and names).
+    Expr(Box<Expr>),
     /// A `"…"` string.
     Str,
 }
@@ -43,7 +45,7 @@ pub struct Value {
     pub kind: ValueKind,
     /// The text as written (inside the delimiters for expressions and
     /// strings).
-    pub text: String,
+    pub text: ShortStr,
     /// Where it starts.
     pub span: Span,
 }
@@ -57,9 +59,9 @@ impl Value {
                 Some(v) => ValueKind::Number(v),
                 None => ValueKind::Word,
             },
-            TokenKind::Expr => {
-                ValueKind::Expr(Expr::parse(&token.text).map_err(|e| expr_error(token.span.shifted(1), e))?)
-            }
+            TokenKind::Expr => ValueKind::Expr(Box::new(
+                Expr::parse(&token.text).map_err(|e| expr_error(token.span.shifted(1), e))?,
+            )),
             TokenKind::Str => ValueKind::Str,
             _ => {
                 return Err(ParseError::Expected {
@@ -101,7 +103,7 @@ impl Value {
         match self.kind {
             ValueKind::Expr(_) => format!("{{{}}}", self.text),
             ValueKind::Str => format!("\"{}\"", self.text),
-            _ => self.text.clone(),
+            _ => self.text.to_string(),
         }
     }
 
@@ -113,10 +115,10 @@ impl Value {
             ValueKind::Number(v) => Ok(*v),
             ValueKind::Expr(e) => e.eval(scope),
             ValueKind::Word if looks_numeric(&self.text) => Err(EvalError::BadNumber {
-                text: self.text.clone(),
+                text: self.text.to_string(),
             }),
             ValueKind::Word => scope.get(&self.text).ok_or_else(|| EvalError::NotANumber {
-                text: self.text.clone(),
+                text: self.text.to_string(),
                 suggestion: suggest(&self.text, scope.names()).map(str::to_string),
             }),
             ValueKind::Str => Err(EvalError::NotANumber {
@@ -170,7 +172,7 @@ pub(crate) fn expr_error(start: Span, e: ExprError) -> ParseError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pair {
     /// The key as written; compare with [`Pair::is`].
-    pub key: String,
+    pub key: ShortStr,
     /// Where the key is.
     pub span: Span,
     /// The value.
@@ -189,7 +191,7 @@ impl Pair {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
     /// The word before `(` (with or without space between), if any.
-    pub name: Option<String>,
+    pub name: Option<ShortStr>,
     /// Where the group starts (its name, or the `(`).
     pub span: Span,
     /// What is inside; commas only separate.
@@ -213,8 +215,8 @@ impl Group {
 pub enum Arg {
     /// A positional value.
     Value(Value),
-    /// `key=value`.
-    Pair(Pair),
+    /// `key=value` (boxed: the largest argument and the rarest).
+    Pair(Box<Pair>),
     /// `name(…)` or `(…)`.
     Group(Group),
 }
@@ -288,7 +290,7 @@ impl ArgList {
     /// The `key=value` pairs, in order.
     pub fn pairs(&self) -> impl Iterator<Item = &Pair> {
         self.0.iter().filter_map(|a| match a {
-            Arg::Pair(p) => Some(p),
+            Arg::Pair(p) => Some(&**p),
             _ => None,
         })
     }
@@ -392,11 +394,11 @@ fn read_args(tokens: &[Token], pos: &mut usize, open: Option<&Token>, depth: usi
                 if value.kind == ValueKind::Word && looks_numeric(&value.text) {
                     return Err(bad_number(&value.text, value.span));
                 }
-                args.push(Arg::Pair(Pair {
+                args.push(Arg::Pair(Box::new(Pair {
                     key: t.text.clone(),
                     span: t.span,
                     value,
-                }));
+                })));
                 *pos += 3;
             }
             TokenKind::LParen => {

@@ -8,8 +8,8 @@
 use crate::args::{ArgList, Pair, Value};
 use crate::error::ParseError;
 use crate::expr::Expr;
-use crate::lexer::Token;
 use crate::scope::Scope;
+use crate::short::ShortStr;
 use crate::source::Span;
 
 /// A parsed deck.
@@ -43,7 +43,7 @@ impl Deck {
     /// The top-level `.model`s.
     pub fn models(&self) -> impl Iterator<Item = &Model> {
         self.statements.iter().filter_map(|s| match s {
-            Statement::Model(m) => Some(m),
+            Statement::Model(m) => Some(&**m),
             _ => None,
         })
     }
@@ -51,7 +51,7 @@ impl Deck {
     /// The top-level `.subckt` definitions.
     pub fn subckts(&self) -> impl Iterator<Item = &Subckt> {
         self.statements.iter().filter_map(|s| match s {
-            Statement::Subckt(s) => Some(s),
+            Statement::Subckt(s) => Some(&**s),
             _ => None,
         })
     }
@@ -83,10 +83,11 @@ pub enum Statement {
     Ic(Ic),
     /// `.param`.
     Param(Params),
-    /// `.subckt` … `.ends`.
-    Subckt(Subckt),
+    /// `.subckt` … `.ends` (boxed, as `.model`: element lines, the
+    /// bulk of a large deck, are a third of their size).
+    Subckt(Box<Subckt>),
     /// `.model`.
-    Model(Model),
+    Model(Box<Model>),
     /// `.options` (also `.option`, `.opt`).
     Options(Options),
     /// `.print`.
@@ -120,15 +121,13 @@ pub struct Ident {
 }
 
 /// An element line. Its fields mean what its letter says, which is the
-/// elaborator's business: the syntax layer keeps the tokens and offers them
-/// classified.
+/// elaborator's business: the syntax layer offers its tokens classified.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Element {
     /// The element's name as written (`R1`, `vin`); its first letter is its kind.
-    pub name: String,
-    /// The raw tokens after the name, continuation lines included.
-    pub nodes_and_args: Vec<Token>,
-    /// The same tokens read with [`ArgList::parse`].
+    pub name: ShortStr,
+    /// The tokens after the name, continuation lines included, read with
+    /// [`ArgList::parse`].
     pub args: ArgList,
     /// The name's position.
     pub span: Span,

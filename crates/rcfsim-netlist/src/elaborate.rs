@@ -24,6 +24,7 @@ use rcfsim_core::component::{Descriptor, FromParams};
 use rcfsim_core::error::BuildError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::linsolve::SolverKind;
+use rcfsim_core::name_table::NameTable;
 use rcfsim_core::param::ParamValues;
 use rcfsim_core::sim::{Options, Stepping, TranSpec};
 use rcfsim_core::suggest::suggest;
@@ -34,6 +35,7 @@ use rcfsim_lib::electrical::semiconductors::Diode;
 use rcfsim_lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim_lib::electrical::switches::Switch;
 use rcfsim_lib::Registry;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -117,12 +119,14 @@ pub struct Elaborated {
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
     pub comp_spans: Vec<Span>,
-    /// The element line of every component, by lower-case name.
-    pub comp_lines: HashMap<String, Span>,
+    /// Component names (ASCII case ignored), numbered as `comp_spans`.
+    comp_names: NameTable,
     /// The title line.
     pub title_span: Span,
-    /// The first line naming each node (lower case).
-    pub node_spans: HashMap<String, Span>,
+    /// Node names, numbered in the order the deck first names them.
+    node_names: NameTable,
+    /// The first line naming each node, numbered as `node_names`.
+    node_spans: Vec<Span>,
     /// Warnings (ignored options and model parameters).
     pub warnings: Vec<String>,
 }
@@ -153,8 +157,8 @@ impl Elaborated {
         let span = match &e {
             BuildError::FloatingNode { node, .. }
             | BuildError::CutSet { node, .. }
-            | BuildError::NoDcPath { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
-            BuildError::DomainMismatch { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
+            | BuildError::NoDcPath { node, .. } => self.node_span(node),
+            BuildError::DomainMismatch { node, .. } => self.node_span(node),
             BuildError::SourceLoop { component, .. }
             | BuildError::Reference { component, .. }
             | BuildError::BadParameter { component, .. }
@@ -169,8 +173,14 @@ impl Elaborated {
         }
     }
 
-    fn comp_span(&self, name: &str) -> Option<Span> {
-        self.comp_lines.get(&name.to_ascii_lowercase()).copied()
+    /// The element line of component `name` (ASCII case ignored).
+    pub fn comp_span(&self, name: &str) -> Option<Span> {
+        self.comp_names.get(name).map(|i| self.comp_spans[i])
+    }
+
+    /// The first line naming node `name` (ASCII case ignored).
+    pub fn node_span(&self, name: &str) -> Option<Span> {
+        self.node_names.get(name).map(|i| self.node_spans[i])
     }
 }
 
@@ -191,7 +201,8 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         registry,
         circuit: Circuit::new(),
         comp_spans: Vec::new(),
-        node_spans: HashMap::new(),
+        node_names: NameTable::new(),
+        node_spans: Vec::new(),
         warnings: Vec::new(),
         models: HashMap::new(),
         tstep: 1.0,
@@ -289,19 +300,21 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
     }
     check_duplicates(&deck.statements)?;
     e.expand(&deck.statements, Rc::new(scope))?;
-    let comp_lines = (0..e.circuit.component_count())
-        .map(|i| (e.circuit.component_name(i).to_ascii_lowercase(), e.comp_spans[i]))
-        .collect();
+    let mut comp_names = NameTable::new();
+    for i in 0..e.circuit.component_count() {
+        comp_names.insert(e.circuit.component_name(i));
+    }
     Ok(Elaborated {
         title: deck.title.clone(),
         title_span: deck.title_span,
-        comp_lines,
+        comp_names,
         circuit: e.circuit,
         options,
         analyses,
         prints,
         ics,
         comp_spans: e.comp_spans,
+        node_names: e.node_names,
         node_spans: e.node_spans,
         warnings: e.warnings,
     })
@@ -613,7 +626,8 @@ struct Elab<'d> {
     registry: &'d Registry,
     circuit: Circuit,
     comp_spans: Vec<Span>,
-    node_spans: HashMap<String, Span>,
+    node_names: NameTable,
+    node_spans: Vec<Span>,
     warnings: Vec<String>,
     models: HashMap<String, &'d Model>,
     tstep: f64,
@@ -759,29 +773,43 @@ impl<'d> Elab<'d> {
         Ok(())
     }
 
-    fn node(&mut self, name: &str, span: Span, prefix: &str, map: &NodeMap) -> String {
-        let lower = name.to_ascii_lowercase();
+    /// The circuit's name for node `name` written under `prefix` with the
+    /// port map `map`; the first line naming a node is recorded.
+    fn node<'a>(&mut self, name: &'a str, span: Span, prefix: &str, map: &NodeMap) -> Cow<'a, str> {
         let full = if rcfsim_core::circuit::is_ground(name) {
-            "0".to_string()
-        } else if let Some(m) = map.get(&lower) {
-            m.clone()
+            Cow::Borrowed("0")
+        } else if let Some(m) = (!map.is_empty()).then(|| map.get(&name.to_ascii_lowercase())).flatten() {
+            Cow::Owned(m.clone())
         } else if prefix.is_empty() {
-            name.to_string()
+            Cow::Borrowed(name)
         } else {
-            format!("{}.{}", prefix.to_ascii_lowercase(), name)
+            Cow::Owned(format!("{}.{}", prefix.to_ascii_lowercase(), name))
         };
-        self.node_spans.entry(full.to_ascii_lowercase()).or_insert(span);
+        if self.node_names.insert(&full).1 {
+            self.node_spans.push(span);
+        }
         full
     }
 
     fn add<T: rcfsim_core::Component + 'static>(
         &mut self,
         c: T,
-        nodes: &[String],
+        nodes: &[Cow<'_, str>],
         span: Span,
     ) -> Result<(), DeckError> {
-        let refs: Vec<&str> = nodes.iter().map(String::as_str).collect();
-        let id = self.circuit.add(c, &refs).map_err(|e| at(span, e.to_string()))?;
+        // The names as `&str`s, on the stack for SPICE's elements.
+        let mut few = [""; 4];
+        let many: Vec<&str>;
+        let refs: &[&str] = if nodes.len() <= few.len() {
+            for (r, n) in few.iter_mut().zip(nodes) {
+                *r = n;
+            }
+            &few[..nodes.len()]
+        } else {
+            many = nodes.iter().map(|n| &**n).collect();
+            &many
+        };
+        let id = self.circuit.add(c, refs).map_err(|e| at(span, e.to_string()))?;
         debug_assert_eq!(id, self.comp_spans.len());
         self.comp_spans.push(span);
         Ok(())
@@ -806,7 +834,7 @@ impl<'d> Elab<'d> {
 
     fn element(&mut self, el: &'d Element, scope: &Scope<'_>, prefix: &str, nodes: &NodeMap) -> Result<(), DeckError> {
         let name = if prefix.is_empty() {
-            el.name.clone()
+            el.name.to_string()
         } else {
             format!("{prefix}.{}", el.name)
         };
@@ -942,7 +970,7 @@ impl<'d> Elab<'d> {
             }
             'E' | 'G' => {
                 need(5, "four nodes and a gain (E1 p n cp cn gain)")?;
-                let n: Vec<String> = (0..4)
+                let n: Vec<Cow<str>> = (0..4)
                     .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
                     .collect();
                 let g = self.eval(pos[4], scope, "gain")?;
@@ -957,7 +985,7 @@ impl<'d> Elab<'d> {
                     4,
                     "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)",
                 )?;
-                let n: Vec<String> = (0..2)
+                let n: Vec<Cow<str>> = (0..2)
                     .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
                     .collect();
                 let ctl = self.scoped(prefix, &pos[2].text);
@@ -989,7 +1017,7 @@ impl<'d> Elab<'d> {
             }
             'S' => {
                 need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
-                let n: Vec<String> = (0..4)
+                let n: Vec<Cow<str>> = (0..4)
                     .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
                     .collect();
                 let model = self.model(pos[4], "sw")?;
@@ -1370,7 +1398,7 @@ impl<'d> Elab<'d> {
         let mut map = NodeMap::new();
         for (port, v) in sub.ports.iter().zip(node_vs) {
             let actual = self.node(&v.text, v.span, prefix, nodes);
-            map.insert(port.name.to_ascii_lowercase(), actual);
+            map.insert(port.name.to_ascii_lowercase(), actual.into_owned());
         }
         // Parameters: the instance's values (evaluated where it stands),
         // then the definition's defaults (evaluated inside).
@@ -1627,7 +1655,7 @@ impl<'d> Elab<'d> {
                 format!("unexpected '{}': expected key=value after the type", extra.text),
             ));
         }
-        let n: Vec<String> = pos[..k]
+        let n: Vec<Cow<str>> = pos[..k]
             .iter()
             .map(|v| self.node(&v.text, v.span, prefix, nodes))
             .collect();
@@ -1639,7 +1667,7 @@ impl<'d> Elab<'d> {
             if let Arg::Pair(pr) = a {
                 if let Some(spec) = info.params.iter().find(|s| s.matches(&pr.key)) {
                     if spec.is_text() {
-                        let text = pr.value.text.clone();
+                        let text = pr.value.text.to_string();
                         let text = if spec.constraint == rcfsim_core::param::Constraint::File {
                             self.data_path(&text, pr.span).to_string_lossy().into_owned()
                         } else {
@@ -1661,7 +1689,7 @@ impl<'d> Elab<'d> {
         if present.len() != k {
             return Err(at(el.span, terminal_count_message(&el.name, info, &present, k)));
         }
-        let refs: Vec<&str> = n.iter().map(String::as_str).collect();
+        let refs: Vec<&str> = n.iter().map(|s| &**s).collect();
         add(&mut self.circuit, info, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
         self.comp_spans.push(el.span);
         Ok(())

@@ -6,6 +6,7 @@
 //! lines, and hands the parser one logical line at a time.
 
 use crate::error::ParseError;
+use crate::short::ShortStr;
 use crate::source::{FileId, Span};
 
 /// What a [`Token`] is.
@@ -37,7 +38,7 @@ pub struct Token {
     /// Its text: as written for words and punctuation, without the
     /// delimiters for expressions and strings. Case is kept; compare with
     /// [`Token::is`] or [`Token::lower`].
-    pub text: String,
+    pub text: ShortStr,
     /// Its first character (the opening delimiter of an expression or string).
     pub span: Span,
 }
@@ -59,7 +60,7 @@ impl Token {
         match self.kind {
             TokenKind::Expr => format!("{{{}}}", self.text),
             TokenKind::Str => format!("\"{}\"", self.text),
-            _ => self.text.clone(),
+            _ => self.text.to_string(),
         }
     }
 }
@@ -92,53 +93,101 @@ fn ends_word(c: char) -> bool {
 /// [`tokenize`] from character `skip` on (past a continuation `+`); also
 /// returns the span just after the last token, for "found end of line".
 pub(crate) fn lex(line: &str, skip: usize, file: FileId, line_no: usize) -> Result<(Vec<Token>, Span), ParseError> {
-    let chars: Vec<char> = line.chars().collect();
-    let at = |i: usize| Span::new(file, line_no, i + 1);
     let mut tokens = Vec::new();
-    let mut i = skip;
+    let end = lex_into(line, skip, file, line_no, &mut tokens)?;
+    Ok((tokens, end))
+}
+
+/// A cursor over a line: the byte offset and the character column (spans
+/// count characters, the text is sliced by bytes).
+#[derive(Clone, Copy)]
+struct Cursor<'a> {
+    line: &'a str,
+    byte: usize,
+    col: usize,
+}
+
+impl Cursor<'_> {
+    fn peek(&self) -> Option<char> {
+        self.line[self.byte..].chars().next()
+    }
+    fn bump(&mut self, c: char) {
+        self.byte += c.len_utf8();
+        self.col += 1;
+    }
+}
+
+/// [`lex`], appending to `tokens`.
+fn lex_into(
+    line: &str,
+    skip: usize,
+    file: FileId,
+    line_no: usize,
+    tokens: &mut Vec<Token>,
+) -> Result<Span, ParseError> {
+    let at = |col: usize| Span::new(file, line_no, col + 1);
+    let mut cur = Cursor { line, byte: 0, col: 0 };
+    while cur.col < skip {
+        match cur.peek() {
+            Some(c) => cur.bump(c),
+            None => break,
+        }
+    }
     let mut end = at(skip);
-    while let Some(&c) = chars.get(i) {
-        let start = i;
-        let (kind, text) = match c {
+    while let Some(c) = cur.peek() {
+        let start = cur;
+        let kind = match c {
             c if c.is_whitespace() => {
-                i += 1;
+                cur.bump(c);
                 continue;
             }
             ';' | '$' => break,
             '=' | '(' | ')' | ',' => {
-                i += 1;
-                let kind = match c {
+                cur.bump(c);
+                match c {
                     '=' => TokenKind::Equals,
                     '(' => TokenKind::LParen,
                     ')' => TokenKind::RParen,
                     _ => TokenKind::Comma,
-                };
-                (kind, c.to_string())
+                }
             }
             '{' => {
                 let mut depth = 0usize;
-                let close = chars[i..].iter().position(|&c| {
+                let mut closed = false;
+                while let Some(c) = cur.peek() {
+                    cur.bump(c);
                     match c {
                         '{' => depth += 1,
                         '}' => depth -= 1,
                         _ => {}
                     }
-                    depth == 0
-                });
-                let Some(len) = close else {
+                    if depth == 0 {
+                        closed = true;
+                        break;
+                    }
+                }
+                if !closed {
                     return Err(ParseError::Unterminated {
-                        span: at(start),
+                        span: at(start.col),
                         what: "'{' expression",
                         expected: "a closing '}' on the same line",
                     });
-                };
-                i += len + 1;
-                (TokenKind::Expr, chars[start + 1..start + len].iter().collect())
+                }
+                TokenKind::Expr
             }
             '\'' | '"' => {
-                let Some(len) = chars[i + 1..].iter().position(|&q| q == c) else {
+                cur.bump(c);
+                let mut closed = false;
+                while let Some(q) = cur.peek() {
+                    cur.bump(q);
+                    if q == c {
+                        closed = true;
+                        break;
+                    }
+                }
+                if !closed {
                     return Err(ParseError::Unterminated {
-                        span: at(start),
+                        span: at(start.col),
                         what: if c == '"' { "string" } else { "quoted expression" },
                         expected: if c == '"' {
                             "a closing '\"' on the same line"
@@ -146,33 +195,40 @@ pub(crate) fn lex(line: &str, skip: usize, file: FileId, line_no: usize) -> Resu
                             "a closing quote (') on the same line"
                         },
                     });
-                };
-                i += len + 2;
-                let kind = if c == '"' { TokenKind::Str } else { TokenKind::Expr };
-                (kind, chars[start + 1..start + 1 + len].iter().collect())
+                }
+                if c == '"' {
+                    TokenKind::Str
+                } else {
+                    TokenKind::Expr
+                }
             }
             '}' => {
                 return Err(ParseError::UnexpectedChar {
-                    span: at(start),
+                    span: at(start.col),
                     found: '}',
                     expected: "a '}' without an opening '{'",
                 });
             }
             _ => {
-                while chars.get(i).is_some_and(|&c| !ends_word(c)) {
-                    i += 1;
+                while let Some(c) = cur.peek().filter(|&c| !ends_word(c)) {
+                    cur.bump(c);
                 }
-                (TokenKind::Word, chars[start..i].iter().collect())
+                TokenKind::Word
             }
+        };
+        // Expressions and strings without their (one-byte) delimiters.
+        let text = match kind {
+            TokenKind::Expr | TokenKind::Str => &line[start.byte + 1..cur.byte - 1],
+            _ => &line[start.byte..cur.byte],
         };
         tokens.push(Token {
             kind,
-            text,
-            span: at(start),
+            text: ShortStr::new(text),
+            span: at(start.col),
         });
-        end = at(i);
+        end = at(cur.col);
     }
-    Ok((tokens, end))
+    Ok(end)
 }
 
 /// One statement's worth of tokens: a line and its `+` continuations.
@@ -204,19 +260,19 @@ fn classify(line: &str) -> LineKind {
 
 /// Reads the logical lines of one file, lexing each physical line only
 /// when it is reached (so that whatever follows `.end` is never lexed).
-pub(crate) struct LineReader {
-    lines: Vec<String>,
+pub(crate) struct LineReader<'t> {
+    lines: Vec<&'t str>,
     /// Index of the next physical line to look at.
     next: usize,
     file: FileId,
 }
 
-impl LineReader {
+impl<'t> LineReader<'t> {
     /// A reader over `text`, starting at physical line `first` (0-based;
     /// 1 skips the title line).
-    pub fn new(text: &str, file: FileId, first: usize) -> Self {
+    pub fn new(text: &'t str, file: FileId, first: usize) -> Self {
         LineReader {
-            lines: text.lines().map(str::to_owned).collect(),
+            lines: text.lines().collect(),
             next: first,
             file,
         }
@@ -227,7 +283,7 @@ impl LineReader {
     pub fn next_line(&mut self) -> Option<Result<LogicalLine, ParseError>> {
         // Find the start of the next statement.
         let (start, skip) = loop {
-            let line = self.lines.get(self.next)?;
+            let line = *self.lines.get(self.next)?;
             let n = self.next;
             self.next += 1;
             match classify(line) {
@@ -240,22 +296,22 @@ impl LineReader {
                 LineKind::Content => break (n, 0),
             }
         };
-        let mut logical = match lex(&self.lines[start], skip, self.file, start + 1) {
+        let mut logical = match lex(self.lines[start], skip, self.file, start + 1) {
             Ok((tokens, end)) => LogicalLine { tokens, end },
             Err(e) => return Some(Err(e)),
         };
         // Append continuation lines, looking past comments and blank lines.
         let mut look = self.next;
-        while let Some(line) = self.lines.get(look) {
+        while let Some(&line) = self.lines.get(look) {
             match classify(line) {
                 LineKind::Blank | LineKind::Comment => look += 1,
                 LineKind::Continuation(i) => {
-                    match lex(line, i + 1, self.file, look + 1) {
-                        Ok((tokens, end)) => {
-                            if !tokens.is_empty() {
+                    let before = logical.tokens.len();
+                    match lex_into(line, i + 1, self.file, look + 1, &mut logical.tokens) {
+                        Ok(end) => {
+                            if logical.tokens.len() > before {
                                 logical.end = end;
                             }
-                            logical.tokens.extend(tokens);
                         }
                         Err(e) => return Some(Err(e)),
                     }
@@ -283,7 +339,7 @@ mod tests {
         tokenize(line, file(), 1)
             .unwrap()
             .into_iter()
-            .map(|t| (t.kind, t.text))
+            .map(|t| (t.kind, t.text.to_string()))
             .collect()
     }
 

@@ -82,7 +82,7 @@
 //!
 //! | statement | tree |
 //! | --- | --- |
-//! | element line `R1 a b 10k …` | [`Element`]: name, raw tokens, [`ArgList`] |
+//! | element line `R1 a b 10k …` | [`Element`]: name, [`ArgList`] |
 //! | `.tran TSTEP TSTOP [TSTART [TMAX]] [UIC]` | [`Tran`] |
 //! | `.op` | [`Op`] |
 //! | `.ic V(node)=value …` | [`Ic`] |
@@ -103,8 +103,8 @@
 //!
 //! ## Element arguments
 //!
-//! [`Element::nodes_and_args`] keeps the tokens after the name;
-//! [`Element::args`] reads them with [`ArgList::parse`] into, in order:
+//! [`Element::args`] holds the tokens after the name read with
+//! [`ArgList::parse`], in order:
 //!
 //! - [`Arg::Value`]: a positional [`Value`]: a word ([`ValueKind::Word`]),
 //!   a number ([`ValueKind::Number`], with its text kept since node `1` is
@@ -149,6 +149,7 @@ pub mod names;
 pub mod number;
 pub mod parser;
 pub mod scope;
+pub mod short;
 pub mod source;
 
 pub use args::{Arg, ArgList, Group, Pair, Value, ValueKind};
@@ -162,4 +163,5 @@ pub use lexer::{tokenize, Token, TokenKind};
 pub use number::{looks_numeric, parse_number};
 pub use parser::{parse_file, parse_str, DIRECTIVES};
 pub use scope::Scope;
+pub use short::ShortStr;
 pub use source::{FileId, SourceFile, SourceMap, Span};

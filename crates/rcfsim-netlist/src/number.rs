@@ -71,10 +71,25 @@ pub fn parse_number(text: &str) -> Option<f64> {
         return None;
     }
     let value = match scale {
-        Scale::Decade(d) => format!("{mantissa}e{}", exponent + d).parse::<f64>().ok()?,
-        Scale::Mil => format!("{mantissa}e{exponent}").parse::<f64>().ok()? * 25.4e-6,
+        Scale::Decade(d) => decimal(mantissa, exponent + d)?,
+        Scale::Mil => decimal(mantissa, exponent)? * 25.4e-6,
     };
     value.is_finite().then_some(value)
+}
+
+/// `MANTISSAeEXPONENT` read as the nearest `f64`, the text composed on the
+/// stack (numbers are most of a deck's words).
+fn decimal(mantissa: &str, exponent: i64) -> Option<f64> {
+    use std::io::Write;
+    let mut buf = [0u8; 64];
+    let mut w = &mut buf[..];
+    let room = w.len();
+    if write!(w, "{mantissa}e{exponent}").is_err() {
+        // A mantissa of more than 40-odd digits.
+        return format!("{mantissa}e{exponent}").parse().ok();
+    }
+    let len = room - w.len();
+    std::str::from_utf8(&buf[..len]).ok()?.parse().ok()
 }
 
 /// True when `text` starts like a number (a digit, or a point then a digit,

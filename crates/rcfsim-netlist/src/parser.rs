@@ -167,7 +167,7 @@ impl Parser<'_> {
                     }
                     "ends" => {
                         let sub = ends(head, rest, &mut open)?;
-                        target(&mut top, &mut open, Statement::Subckt(sub));
+                        target(&mut top, &mut open, Statement::Subckt(Box::new(sub)));
                         continue;
                     }
                     "include" | "inc" => {
@@ -186,7 +186,7 @@ impl Parser<'_> {
                         defs: param_defs(rest, ".param", line.end, true)?,
                         span: head.span,
                     }),
-                    "model" => Statement::Model(model(head, rest, line.end)?),
+                    "model" => Statement::Model(Box::new(model(head, rest, line.end)?)),
                     "options" | "option" | "opt" => Statement::Options(options(head, rest)?),
                     "print" => Statement::Print(print(head, rest, line.end)?),
                     _ => return Err(unknown_directive(head, &name)),
@@ -195,7 +195,6 @@ impl Parser<'_> {
             } else if head.kind == TokenKind::Word && head.text.starts_with(|c: char| c.is_ascii_alphabetic()) {
                 let element = Element {
                     name: head.text.clone(),
-                    nodes_and_args: rest.to_vec(),
                     args: ArgList::parse(rest)?,
                     span: head.span,
                 };
@@ -233,7 +232,7 @@ impl Parser<'_> {
                 })
             }
         };
-        let written = Path::new(&arg.text);
+        let written = Path::new(arg.text.as_str());
         let path = match self.map.path(from).and_then(Path::parent) {
             Some(dir) if written.is_relative() => dir.join(written),
             _ => written.to_path_buf(),
@@ -403,7 +402,7 @@ fn ic(head: &Token, rest: &[Token], end: Span) -> Result<Ic, ParseError> {
         };
         value.check_numeric()?;
         entries.push(IcEntry {
-            node: node.text.clone(),
+            node: node.text.to_string(),
             node_span: node.span,
             value,
             span: v.span,
@@ -468,7 +467,7 @@ fn param_defs(tokens: &[Token], context: &'static str, end: Span, required: bool
             ));
         }
         defs.push(ParamDef {
-            name: t.text.clone(),
+            name: t.text.to_string(),
             expr: joined_expr(value, context)?,
             span: t.span,
             value_span: value[0].span,
@@ -511,7 +510,7 @@ fn joined_expr(tokens: &[Token], context: &'static str) -> Result<Expr, ParseErr
             TokenKind::Str => {
                 return Err(expected(t.span, context, "an expression, not a string", Some(t)));
             }
-            _ => t.text.clone(),
+            _ => t.text.to_string(),
         };
         segments.push((len, t.span));
         len += piece.chars().count();
@@ -559,7 +558,7 @@ fn subckt_header(head: &Token, rest: &[Token], end: Span) -> Result<Subckt, Pars
             ));
         }
         ports.push(Ident {
-            name: t.text.clone(),
+            name: t.text.to_string(),
             span: t.span,
         });
         i += 1;
@@ -568,7 +567,7 @@ fn subckt_header(head: &Token, rest: &[Token], end: Span) -> Result<Subckt, Pars
         i += 1;
     }
     Ok(Subckt {
-        name: name.text.clone(),
+        name: name.text.to_string(),
         ports,
         params: param_defs(&rest[i..], ".subckt", end, false)?,
         body: Vec::new(),
@@ -598,14 +597,14 @@ fn ends(head: &Token, rest: &[Token], open: &mut Vec<Subckt>) -> Result<Subckt, 
     let Some(sub) = open.pop() else {
         return Err(ParseError::UnmatchedEnds {
             span: head.span,
-            name: name.map(|t| t.text.clone()),
+            name: name.map(|t| t.text.to_string()),
         });
     };
     if let Some(t) = name {
         if !t.text.eq_ignore_ascii_case(&sub.name) {
             return Err(ParseError::EndsMismatch {
                 span: t.span,
-                found: t.text.clone(),
+                found: t.text.to_string(),
                 open: sub.name.clone(),
                 open_line: sub.span.line,
             });
@@ -653,13 +652,13 @@ fn model(head: &Token, rest: &[Token], end: Span) -> Result<Model, ParseError> {
     let mut params = Vec::new();
     for arg in inner.into_iter().flatten().chain(iter) {
         match arg {
-            Arg::Pair(p) => params.push(p.clone()),
+            Arg::Pair(p) => params.push((**p).clone()),
             other => return Err(unexpected_arg(other, ".model", want)),
         }
     }
     Ok(Model {
-        name: name.text.clone(),
-        model_type,
+        name: name.text.to_string(),
+        model_type: model_type.to_string(),
         params,
         span: head.span,
     })
@@ -670,12 +669,12 @@ fn options(head: &Token, rest: &[Token]) -> Result<Options, ParseError> {
     for arg in &ArgList::parse(rest)? {
         let item = match arg {
             Arg::Pair(p) => OptionItem {
-                name: p.key.clone(),
+                name: p.key.to_string(),
                 value: Some(p.value.clone()),
                 span: p.span,
             },
             Arg::Value(v) if v.kind == ValueKind::Word => OptionItem {
-                name: v.text.clone(),
+                name: v.text.to_string(),
                 value: None,
                 span: v.span,
             },

@@ -54,8 +54,8 @@ fn title_comments_and_continuations() {
     let values: Vec<f64> = pulse.values().map(|v| v.as_number().unwrap()).collect();
     assert_eq!(values, [0.0, 1.0, 1e-9, 1e-9, 1e-9, 5e-9, 10e-9]);
     // Tokens keep the position of their own physical line.
-    let last = v1.nodes_and_args.last().unwrap();
-    assert_eq!((last.span.line, last.span.col), (10, 17));
+    let last = pulse.values().last().unwrap();
+    assert_eq!((last.span.line, last.span.col), (10, 14));
     assert_eq!(v1.span.line, 6);
     assert_eq!(element(&deck, "C1").span.line, 11);
 }

@@ -139,7 +139,6 @@ fn walk(statements: &[Statement], scope: &Scope<'_>) {
         match s {
             Statement::Element(e) => {
                 let _ = e.letter();
-                let _ = ArgList::parse(&e.nodes_and_args);
                 for arg in &e.args {
                     let _ = arg.source_text();
                     match arg {

@@ -37,7 +37,7 @@ fn names(statements: &[Statement]) -> Vec<String> {
     statements
         .iter()
         .map(|s| match s {
-            Statement::Element(e) => e.name.clone(),
+            Statement::Element(e) => e.name.to_string(),
             Statement::Model(m) => format!(".model {}", m.name),
             Statement::Subckt(s) => format!(".subckt {}", s.name),
             Statement::Param(_) => ".param".into(),

@@ -65,7 +65,7 @@ fn the_deepest_allowed_nesting_elaborates_on_a_small_stack() {
     // The innermost element's name holds every level.
     let el = elab(&chain(MAX_SUBCKT_DEPTH)).unwrap();
     let inner = format!("{}R1", "X1.".repeat(MAX_SUBCKT_DEPTH));
-    assert!(el.comp_lines.contains_key(&inner.to_ascii_lowercase()));
+    assert!(el.comp_span(&inner).is_some());
 }
 
 #[test]
