@@ -15,19 +15,50 @@ use crate::matrix::Pattern;
 /// of the result holds the column eliminated `k`-th.
 pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
     let n = p.n;
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    // The symmetrised graph without self loops, in compressed rows:
+    // the neighbours of `v` are `adj[start[v]..start[v + 1]]`.
+    let mut start = vec![0usize; n + 1];
     for j in 0..n {
         for &i in &p.row_idx[p.col_ptr[j]..p.col_ptr[j + 1]] {
             if i != j {
-                adj[i].push(j);
-                adj[j].push(i);
+                start[i + 1] += 1;
+                start[j + 1] += 1;
             }
         }
     }
-    for a in &mut adj {
-        a.sort_unstable();
-        a.dedup();
+    for v in 0..n {
+        start[v + 1] += start[v];
     }
+    let mut fill = start.clone();
+    let mut adj = vec![0u32; start[n]];
+    for j in 0..n {
+        for &i in &p.row_idx[p.col_ptr[j]..p.col_ptr[j + 1]] {
+            if i != j {
+                adj[fill[i]] = j as u32;
+                fill[i] += 1;
+                adj[fill[j]] = i as u32;
+                fill[j] += 1;
+            }
+        }
+    }
+    // Sorted and without repeats, compacted in place.
+    let mut kept = 0;
+    for v in 0..n {
+        let (a, b) = (start[v], start[v + 1]);
+        adj[a..b].sort_unstable();
+        start[v] = kept;
+        let mut last = None;
+        for k in a..b {
+            if last != Some(adj[k]) {
+                last = Some(adj[k]);
+                adj[kept] = adj[k];
+                kept += 1;
+            }
+        }
+    }
+    start[n] = kept;
+    adj.truncate(kept);
+    let neighbours = |v: usize| adj[start[v]..start[v + 1]].iter().map(|&w| w as usize);
     const NONE: usize = usize::MAX;
     let mut part = vec![NONE; n];
     let mut level = vec![NONE; n];
@@ -50,7 +81,7 @@ pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
         while k < comp.len() {
             let v = comp[k];
             k += 1;
-            for &w in &adj[v] {
+            for w in neighbours(v) {
                 if part[w] == NONE {
                     part[w] = id;
                     comp.push(w);
@@ -72,7 +103,7 @@ pub fn nested_dissection(p: &Pattern) -> Vec<usize> {
         while k < q.len() {
             let v = q[k];
             k += 1;
-            for &w in &adj[v] {
+            for w in neighbours(v) {
                 if part[w] == id && level[w] == NONE {
                     level[w] = level[v] + 1;
                     q.push(w);
