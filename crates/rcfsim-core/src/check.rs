@@ -181,7 +181,7 @@ impl Circuit {
     fn connections_of(&self, node: usize) -> String {
         let mut v = Vec::new();
         for ci in 0..self.comps.len() {
-            for (t, n) in self.conn(ci).enumerate() {
+            for (t, n) in self.terminal_nodes(ci).enumerate() {
                 if n == Some(node) {
                     let c = &self.comps[ci];
                     v.push(format!("{}.{}", c.name(), c.terminals()[t].name));

@@ -49,19 +49,21 @@ impl Circuit {
     /// Node names are case-insensitive; `0` and `gnd` are the reference
     /// node. Returns the component's index (insertion order).
     pub fn add<C: Component>(&mut self, component: C, nodes: &[&str]) -> Result<usize, BuildError> {
-        self.connect(component.name(), Component::terminals(&component), nodes)?;
-        let id = self.comps.len();
-        self.comp_names.insert(component.name());
+        let (id, added) = self.comp_names.insert(component.name());
+        if !added {
+            return Err(BuildError::DuplicateComponent(component.name().to_string()));
+        }
+        if let Err(e) = self.connect(component.name(), Component::terminals(&component), nodes) {
+            self.comp_names.pop();
+            return Err(e);
+        }
         self.comps.push(Box::new(component));
         Ok(id)
     }
 
-    /// Check the name, terminal count and domains; create nodes and record
-    /// the connections.
+    /// Check the terminal count and domains; create nodes and record the
+    /// connections.
     fn connect(&mut self, name: &str, terms: &[TerminalDecl], nodes: &[&str]) -> Result<(), BuildError> {
-        if self.comp_names.get(name).is_some() {
-            return Err(BuildError::DuplicateComponent(name.to_string()));
-        }
         if terms.len() != nodes.len() {
             return Err(BuildError::TerminalCount {
                 component: name.to_string(),
@@ -116,8 +118,9 @@ impl Circuit {
         }
     }
 
-    /// The nodes of component `ci`'s terminals, `None` for the reference.
-    pub(crate) fn conn(&self, ci: usize) -> impl Iterator<Item = Option<usize>> + '_ {
+    /// The nodes of component `ci`'s terminals in order, `None` for the
+    /// reference.
+    pub fn terminal_nodes(&self, ci: usize) -> impl Iterator<Item = Option<usize>> + '_ {
         let (a, b) = (self.conn_start[ci] as usize, self.conn_start[ci + 1] as usize);
         self.conn_nodes[a..b]
             .iter()
@@ -131,7 +134,7 @@ impl Circuit {
     }
 
     /// Name of node `i` as first written.
-    pub(crate) fn node_name(&self, i: usize) -> &str {
+    pub fn node_name(&self, i: usize) -> &str {
         self.node_names.name(i)
     }
 
@@ -148,6 +151,16 @@ impl Circuit {
     /// Index of a component by name (case-insensitive).
     pub fn component_index(&self, name: &str) -> Option<usize> {
         self.comp_names.get(name)
+    }
+
+    /// The components' names, numbered as the components.
+    pub fn component_names(&self) -> &NameTable {
+        &self.comp_names
+    }
+
+    /// Index of a node by name (case-insensitive; `None` for the reference).
+    pub fn node_index(&self, name: &str) -> Option<usize> {
+        self.node_names.get(name)
     }
 
     /// Node names in order of first connection.
@@ -177,10 +190,10 @@ impl Circuit {
             .iter()
             .enumerate()
             .map(|(i, n)| UnknownInfo {
-                label: format!("node '{}'", self.node_names.name(i)),
                 name: self.node_names.name(i).to_string(),
                 nature: Nature::across(n.domain),
                 kind: UnknownKind::Node(i),
+                owner: None,
             })
             .collect();
         let Circuit {
@@ -194,25 +207,23 @@ impl Circuit {
         // Unknown::GROUND's number).
         let term_unknowns: Vec<Unknown> = conn_nodes.into_iter().map(Unknown).collect();
         let terminals = |ci: usize| &term_unknowns[conn_start[ci] as usize..conn_start[ci + 1] as usize];
-        let mut int_unknowns: Vec<Vec<Unknown>> = Vec::with_capacity(comps.len());
+        // Internal unknowns follow the nodes, component after component:
+        // component `ci`'s are `int_unknowns[int_start[ci]..int_start[ci + 1]]`.
+        let (mut int_unknowns, mut int_start) = (Vec::new(), Vec::with_capacity(comps.len() + 1));
+        int_start.push(0);
         for (ci, c) in comps.iter().enumerate() {
-            let mut v = Vec::new();
             for (k, d) in c.descriptor().internals.iter().enumerate() {
-                v.push(Unknown(unknowns.len() as u32));
+                int_unknowns.push(Unknown(unknowns.len() as u32));
                 unknowns.push(UnknownInfo {
-                    label: format!(
-                        "'{}.{}' of component '{}'",
-                        c.name().to_ascii_lowercase(),
-                        d.name,
-                        c.name()
-                    ),
                     name: format!("{}.{}", c.name().to_ascii_lowercase(), d.name),
                     nature: d.nature,
                     kind: UnknownKind::Internal(ci, k),
+                    owner: Some(c.name().to_string()),
                 });
             }
-            int_unknowns.push(v);
+            int_start.push(int_unknowns.len());
         }
+        let internals = |ci: usize| &int_unknowns[int_start[ci]..int_start[ci + 1]];
         let n = unknowns.len();
         let mut pattern = PatternBuilder::default();
         let mut store = StateStore::new();
@@ -222,7 +233,7 @@ impl Circuit {
                 let i = comp_names.get(name)?;
                 (i != ci).then(|| OtherComponent {
                     descriptor: comps[i].descriptor(),
-                    internals: &int_unknowns[i],
+                    internals: internals(i),
                     component: comps[i].as_any(),
                 })
             };
@@ -230,7 +241,7 @@ impl Circuit {
                 index: ci,
                 terminals: terminals(ci),
                 terminal_decls: c.terminals(),
-                internals: &int_unknowns[ci],
+                internals: internals(ci),
                 pattern: &mut pattern,
                 store: &mut store,
                 lookup: &lookup,

@@ -2,27 +2,48 @@
 //! with ASCII case ignored, without a string allocated per name.
 //!
 //! The names are kept back to back in one string; the index maps a keyed
-//! hash of the lower-case name to the first number with that hash, and
+//! hash of the lower-case name to the last number with that hash, and
 //! numbers of equal hashes are chained, so a lookup compares the names
 //! themselves and a collision costs a comparison, never a wrong answer.
 
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::hash::{BuildHasher, BuildHasherDefault, Hasher, RandomState};
 
 const NONE: u32 = u32::MAX;
 
 /// Case-insensitive names numbered `0..len()` in insertion order.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Clone)]
 pub struct NameTable {
     /// Every name as first written, back to back.
     text: String,
     /// End of name `i` in `text` (its start is the end of `i - 1`).
     ends: Vec<usize>,
-    /// Hash of a lower-case name → its first number with that hash.
-    heads: HashMap<u64, u32, BuildHasherDefault<Prehashed>>,
-    /// The next number with the same hash as number `i`, or `NONE`.
+    /// Hash of a lower-case name → its last number with that hash.
+    heads: HashMap<u32, u32, BuildHasherDefault<Prehashed>>,
+    /// The previous number with the same hash as number `i`, or `NONE`.
     next: Vec<u32>,
-    keys: RandomState,
+    /// The hash's keys.
+    seed: [u64; 2],
+}
+
+impl Default for NameTable {
+    fn default() -> Self {
+        let keys = RandomState::new();
+        NameTable {
+            text: String::new(),
+            ends: Vec::new(),
+            heads: HashMap::default(),
+            next: Vec::new(),
+            seed: [keys.hash_one(0u8), keys.hash_one(1u8)],
+        }
+    }
+}
+
+/// Name `i` of `text` split at `ends`.
+fn name_of<'a>(text: &'a str, ends: &[usize], i: usize) -> &'a str {
+    let start = if i == 0 { 0 } else { ends[i - 1] };
+    &text[start..ends[i]]
 }
 
 impl NameTable {
@@ -43,31 +64,12 @@ impl NameTable {
 
     /// Name `i` as first written.
     pub fn name(&self, i: usize) -> &str {
-        let start = if i == 0 { 0 } else { self.ends[i - 1] };
-        &self.text[start..self.ends[i]]
+        name_of(&self.text, &self.ends, i)
     }
 
     /// The number of `name` (ASCII case ignored), if present.
     pub fn get(&self, name: &str) -> Option<usize> {
-        self.find(self.hash(name), name)
-    }
-
-    /// The number of `name`, added at the end when absent; true when added.
-    pub fn insert(&mut self, name: &str) -> (usize, bool) {
-        let h = self.hash(name);
-        if let Some(i) = self.find(h, name) {
-            return (i, false);
-        }
-        let i = self.ends.len();
-        self.text.push_str(name);
-        self.ends.push(self.text.len());
-        let previous = self.heads.insert(h, i as u32);
-        self.next.push(previous.unwrap_or(NONE));
-        (i, true)
-    }
-
-    fn find(&self, h: u64, name: &str) -> Option<usize> {
-        let mut i = *self.heads.get(&h)?;
+        let mut i = *self.heads.get(&self.hash(name))?;
         while i != NONE {
             if self.name(i as usize).eq_ignore_ascii_case(name) {
                 return Some(i as usize);
@@ -77,22 +79,69 @@ impl NameTable {
         None
     }
 
-    /// A keyed hash of `name` in lower case (keyed: a deck cannot be
-    /// written to collide on purpose).
-    fn hash(&self, name: &str) -> u64 {
-        let mut h = self.keys.build_hasher();
-        let mut buf = [0u8; 32];
-        for chunk in name.as_bytes().chunks(buf.len()) {
-            let b = &mut buf[..chunk.len()];
-            b.copy_from_slice(chunk);
-            b.make_ascii_lowercase();
-            h.write(b);
+    /// The number of `name`, added at the end when absent; true when added.
+    pub fn insert(&mut self, name: &str) -> (usize, bool) {
+        let new = self.ends.len() as u32;
+        let previous = match self.heads.entry(self.hash(name)) {
+            Entry::Occupied(mut e) => {
+                let mut i = *e.get();
+                while i != NONE {
+                    if name_of(&self.text, &self.ends, i as usize).eq_ignore_ascii_case(name) {
+                        return (i as usize, false);
+                    }
+                    i = self.next[i as usize];
+                }
+                e.insert(new)
+            }
+            Entry::Vacant(e) => {
+                e.insert(new);
+                NONE
+            }
+        };
+        self.text.push_str(name);
+        self.ends.push(self.text.len());
+        self.next.push(previous);
+        (new as usize, true)
+    }
+
+    /// Remove the last name (a component whose connection failed).
+    pub fn pop(&mut self) {
+        let Some(i) = self.ends.len().checked_sub(1) else {
+            return;
+        };
+        let h = self.hash(self.name(i));
+        match self.next[i] {
+            NONE => self.heads.remove(&h),
+            previous => self.heads.insert(h, previous),
+        };
+        self.ends.pop();
+        self.next.pop();
+        self.text.truncate(self.ends.last().copied().unwrap_or(0));
+    }
+
+    /// A keyed hash of `name` in lower case, eight bytes at a time (a
+    /// folded multiply, as in foldhash): the keys are random per table, so
+    /// a deck cannot be written to collide.
+    fn hash(&self, name: &str) -> u32 {
+        const K: u64 = 0x9e37_79b9_7f4a_7c15;
+        let fold = |a: u64, b: u64| {
+            let p = u128::from(a) * u128::from(b);
+            (p as u64) ^ ((p >> 64) as u64)
+        };
+        let mut h = self.seed[0] ^ name.len() as u64;
+        for chunk in name.as_bytes().chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            w.make_ascii_lowercase();
+            h = fold(h ^ u64::from_le_bytes(w), self.seed[1] | 1);
         }
-        h.finish()
+        let h = fold(h, K);
+        (h ^ (h >> 32)) as u32
     }
 }
 
-/// The hasher of keys that are hashes already.
+/// The hasher of keys that are hashes already: spread over the high bits,
+/// which the table's probe reads.
 #[derive(Default)]
 struct Prehashed(u64);
 
@@ -102,8 +151,8 @@ impl Hasher for Prehashed {
             self.0 = self.0.rotate_left(8) ^ u64::from(b);
         }
     }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = v;
+    fn write_u32(&mut self, v: u32) {
+        self.0 = u64::from(v).wrapping_mul(0x9e37_79b9_7f4a_7c15);
     }
     fn finish(&self) -> u64 {
         self.0
@@ -136,15 +185,24 @@ mod tests {
         for i in 0..1000 {
             t.insert(&format!("n{i}"));
         }
-        // Force every name onto one chain: the lookups still compare names.
-        let h = t.hash("n0");
+        // Every hash leads to one chain of all names: lookups compare names.
+        let hashes: Vec<u32> = (0..=1000).map(|i| t.hash(&format!("n{i}"))).collect();
         t.heads.clear();
-        t.next.iter_mut().for_each(|n| *n = NONE);
-        for i in 0..1000u32 {
-            let prev = t.heads.insert(h, i);
-            t.next[i as usize] = prev.unwrap_or(NONE);
+        for (i, n) in t.next.iter_mut().enumerate() {
+            *n = if i == 0 { NONE } else { i as u32 - 1 };
         }
-        assert_eq!(t.find(h, "N500"), Some(500));
-        assert_eq!(t.find(h, "n1000"), None);
+        for h in hashes {
+            t.heads.insert(h, 999);
+        }
+        assert_eq!(t.get("N500"), Some(500));
+        assert_eq!(t.get("n0"), Some(0));
+        assert_eq!(t.get("n1000"), None);
+        assert_eq!(t.insert("N1000"), (1000, true));
+        assert_eq!(t.get("n1000"), Some(1000));
+        assert_eq!(t.get("n999"), Some(999));
+        t.pop();
+        assert_eq!(t.get("n1000"), None);
+        assert_eq!(t.get("n999"), Some(999));
+        assert_eq!(t.len(), 1000);
     }
 }

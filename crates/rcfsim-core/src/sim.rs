@@ -225,14 +225,25 @@ pub enum UnknownKind {
 /// Description of one unknown, for messages and outputs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnknownInfo {
-    /// Human label (`node 'out'`).
-    pub label: String,
     /// Plain name (`out`, `l1.i`).
     pub name: String,
     /// Nature.
     pub nature: Nature,
     /// Kind.
     pub kind: UnknownKind,
+    /// The owning component's name as written, for an internal unknown.
+    pub(crate) owner: Option<String>,
+}
+
+impl UnknownInfo {
+    /// Human label (`node 'out'`, `'l1.i' of component 'L1'`), made when a
+    /// message needs it.
+    pub fn label(&self) -> String {
+        match &self.owner {
+            None => format!("node '{}'", self.name),
+            Some(c) => format!("'{}' of component '{c}'", self.name),
+        }
+    }
 }
 
 /// A summary of an elaborated system.

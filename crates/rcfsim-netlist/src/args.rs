@@ -351,7 +351,12 @@ fn read_group(
 /// Read arguments from `tokens[*pos..]` up to the `)` closing `open` (or
 /// the end when `open` is `None`).
 fn read_args(tokens: &[Token], pos: &mut usize, open: Option<&Token>, depth: usize) -> Result<ArgList, ParseError> {
-    let mut args = Vec::new();
+    // A statement's own list is kept in the deck: sized for its tokens (an
+    // upper bound, exact for a line of plain values) rather than by doubling.
+    let mut args = match open {
+        None => Vec::with_capacity(tokens.len().saturating_sub(*pos)),
+        Some(_) => Vec::new(),
+    };
     while let Some(t) = tokens.get(*pos) {
         let next = tokens.get(*pos + 1).map(|t| t.kind);
         match t.kind {
@@ -423,7 +428,10 @@ fn read_args(tokens: &[Token], pos: &mut usize, open: Option<&Token>, depth: usi
             what: "'(' group",
             expected: "a closing ')' before the end of the statement",
         }),
-        None => Ok(ArgList(args)),
+        None => {
+            args.shrink_to_fit();
+            Ok(ArgList(args))
+        }
     }
 }
 

@@ -83,7 +83,7 @@ impl DeckError {
                     let pad = " ".repeat(number.len());
                     let caret: String = text
                         .chars()
-                        .take(span.col.saturating_sub(1))
+                        .take(span.col.saturating_sub(1) as usize)
                         .map(|c| if c == '\t' { '\t' } else { ' ' })
                         .collect();
                     let _ = write!(out, "\n{pad} |\n{number} | {text}\n{pad} | {caret}^");
@@ -123,9 +123,7 @@ pub struct Elaborated {
     comp_names: NameTable,
     /// The title line.
     pub title_span: Span,
-    /// Node names, numbered in the order the deck first names them.
-    node_names: NameTable,
-    /// The first line naming each node, numbered as `node_names`.
+    /// The first line naming each node, numbered as the circuit's nodes.
     node_spans: Vec<Span>,
     /// Warnings (ignored options and model parameters).
     pub warnings: Vec<String>,
@@ -178,9 +176,12 @@ impl Elaborated {
         self.comp_names.get(name).map(|i| self.comp_spans[i])
     }
 
-    /// The first line naming node `name` (ASCII case ignored).
+    /// The first line naming node `name` (ASCII case ignored), while the
+    /// circuit is here.
     pub fn node_span(&self, name: &str) -> Option<Span> {
-        self.node_names.get(name).map(|i| self.node_spans[i])
+        self.circuit
+            .node_index(name)
+            .and_then(|i| self.node_spans.get(i).copied())
     }
 }
 
@@ -201,8 +202,9 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         registry,
         circuit: Circuit::new(),
         comp_spans: Vec::new(),
-        node_names: NameTable::new(),
         node_spans: Vec::new(),
+        port_names: NameTable::new(),
+        port_spans: Vec::new(),
         warnings: Vec::new(),
         models: HashMap::new(),
         tstep: 1.0,
@@ -300,10 +302,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
     }
     check_duplicates(&deck.statements)?;
     e.expand(&deck.statements, Rc::new(scope))?;
-    let mut comp_names = NameTable::new();
-    for i in 0..e.circuit.component_count() {
-        comp_names.insert(e.circuit.component_name(i));
-    }
+    let comp_names = e.circuit.component_names().clone();
     Ok(Elaborated {
         title: deck.title.clone(),
         title_span: deck.title_span,
@@ -314,7 +313,6 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
         prints,
         ics,
         comp_spans: e.comp_spans,
-        node_names: e.node_names,
         node_spans: e.node_spans,
         warnings: e.warnings,
     })
@@ -626,8 +624,12 @@ struct Elab<'d> {
     registry: &'d Registry,
     circuit: Circuit,
     comp_spans: Vec<Span>,
-    node_names: NameTable,
+    /// The first line naming each node of the circuit, by node number.
     node_spans: Vec<Span>,
+    /// Nodes named on `X` lines before any element connects to them, with
+    /// those lines (the first line naming a node may be an instance's).
+    port_names: NameTable,
+    port_spans: Vec<Span>,
     warnings: Vec<String>,
     models: HashMap<String, &'d Model>,
     tstep: f64,
@@ -774,8 +776,8 @@ impl<'d> Elab<'d> {
     }
 
     /// The circuit's name for node `name` written under `prefix` with the
-    /// port map `map`; the first line naming a node is recorded.
-    fn node<'a>(&mut self, name: &'a str, span: Span, prefix: &str, map: &NodeMap) -> Cow<'a, str> {
+    /// port map `map`.
+    fn node<'a>(&self, name: &'a str, prefix: &str, map: &NodeMap) -> Cow<'a, str> {
         let full = if rcfsim_core::circuit::is_ground(name) {
             Cow::Borrowed("0")
         } else if let Some(m) = (!map.is_empty()).then(|| map.get(&name.to_ascii_lowercase())).flatten() {
@@ -785,16 +787,49 @@ impl<'d> Elab<'d> {
         } else {
             Cow::Owned(format!("{}.{}", prefix.to_ascii_lowercase(), name))
         };
-        if self.node_names.insert(&full).1 {
-            self.node_spans.push(span);
-        }
         full
+    }
+
+    /// Record `span` as where node `name`, named on an `X` line, first
+    /// appears, unless an element or an earlier instance named it before.
+    fn name_port(&mut self, name: &str, span: Span) {
+        if self.circuit.node_index(name).is_none() && self.port_names.insert(name).1 {
+            self.port_spans.push(span);
+        }
+    }
+
+    /// The first lines naming the nodes that component `id`, just added,
+    /// created: its terminals' `spans`, or the `X` line that named one first.
+    fn record_new_nodes(&mut self, id: usize, terminals: &[&Value], line: Span) {
+        let Self {
+            circuit,
+            node_spans,
+            port_names,
+            port_spans,
+            ..
+        } = self;
+        for (t, node) in circuit.terminal_nodes(id).enumerate() {
+            // New nodes are numbered in terminal order, after the old ones.
+            if node != Some(node_spans.len()) {
+                continue;
+            }
+            let port = match port_names.is_empty() {
+                true => None,
+                false => port_names.get(circuit.node_name(node_spans.len())),
+            };
+            let span = match port {
+                Some(i) => port_spans[i],
+                None => terminals.get(t).map_or(line, |v| v.span),
+            };
+            node_spans.push(span);
+        }
     }
 
     fn add<T: rcfsim_core::Component + 'static>(
         &mut self,
         c: T,
         nodes: &[Cow<'_, str>],
+        terminals: &[&Value],
         span: Span,
     ) -> Result<(), DeckError> {
         // The names as `&str`s, on the stack for SPICE's elements.
@@ -812,6 +847,7 @@ impl<'d> Elab<'d> {
         let id = self.circuit.add(c, refs).map_err(|e| at(span, e.to_string()))?;
         debug_assert_eq!(id, self.comp_spans.len());
         self.comp_spans.push(span);
+        self.record_new_nodes(id, terminals, span);
         Ok(())
     }
 
@@ -895,8 +931,8 @@ impl<'d> Elab<'d> {
                     ));
                 }
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
                 let mut given: Vec<(String, f64)> = Vec::new();
                 if let Some(v) = pos.get(2) {
@@ -915,16 +951,19 @@ impl<'d> Elab<'d> {
                     'R' => self.add(
                         Resistor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                     'C' => self.add(
                         Capacitor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                     _ => self.add(
                         Inductor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                 }
@@ -944,13 +983,13 @@ impl<'d> Elab<'d> {
                     ));
                 }
                 let c = Coupling::new(&name, &l1, &l2, k).map_err(|e| at(pos[2].span, e.to_string()))?;
-                self.add(c, &[], el.span)
+                self.add(c, &[], &[], el.span)
             }
             'V' | 'I' => {
                 need(2, "two nodes")?;
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
                 let wave = self.source_waveform(el, &pos[2..], &rest, scope)?;
                 let span = el.span;
@@ -958,26 +997,26 @@ impl<'d> Elab<'d> {
                     self.add(
                         VoltageSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     )
                 } else {
                     self.add(
                         CurrentSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     )
                 }
             }
             'E' | 'G' => {
                 need(5, "four nodes and a gain (E1 p n cp cn gain)")?;
-                let n: Vec<Cow<str>> = (0..4)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..4).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let g = self.eval(pos[4], scope, "gain")?;
                 if letter == 'E' {
-                    self.add(Vcvs::new(&name, g), &n, el.span)
+                    self.add(Vcvs::new(&name, g), &n, &pos, el.span)
                 } else {
-                    self.add(Vccs::new(&name, g), &n, el.span)
+                    self.add(Vccs::new(&name, g), &n, &pos, el.span)
                 }
             }
             'F' | 'H' => {
@@ -985,22 +1024,20 @@ impl<'d> Elab<'d> {
                     4,
                     "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)",
                 )?;
-                let n: Vec<Cow<str>> = (0..2)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..2).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let ctl = self.scoped(prefix, &pos[2].text);
                 let g = self.eval(pos[3], scope, "gain")?;
                 if letter == 'F' {
-                    self.add(Cccs::new(&name, &ctl, g), &n, el.span)
+                    self.add(Cccs::new(&name, &ctl, g), &n, &pos, el.span)
                 } else {
-                    self.add(Ccvs::new(&name, &ctl, g), &n, el.span)
+                    self.add(Ccvs::new(&name, &ctl, g), &n, &pos, el.span)
                 }
             }
             'D' => {
                 need(3, "an anode, a cathode and a model name (D1 a k dmod)")?;
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
                 let model = self.model(pos[2], "d")?;
                 let given = self.model_params(
@@ -1013,13 +1050,11 @@ impl<'d> Elab<'d> {
                 )?;
                 let p = self.resolve(Diode::DESCRIPTOR, &name, &given, model.span)?;
                 let d = Diode::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
-                self.add(d, &n, el.span)
+                self.add(d, &n, &pos, el.span)
             }
             'S' => {
                 need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
-                let n: Vec<Cow<str>> = (0..4)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..4).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let model = self.model(pos[4], "sw")?;
                 let mut given = self.model_params(model, Switch::DESCRIPTOR, scope, &[])?;
                 match pos.get(5).map(|v| v.lower()) {
@@ -1035,7 +1070,7 @@ impl<'d> Elab<'d> {
                 }
                 let p = self.resolve(Switch::DESCRIPTOR, &name, &given, model.span)?;
                 let s = Switch::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
-                self.add(s, &n, el.span)
+                self.add(s, &n, &pos, el.span)
             }
             // Expanded by `Elab::expand`, which never hands one here.
             'X' => Err(at(
@@ -1397,7 +1432,8 @@ impl<'d> Elab<'d> {
         self.check_size(el, sub)?;
         let mut map = NodeMap::new();
         for (port, v) in sub.ports.iter().zip(node_vs) {
-            let actual = self.node(&v.text, v.span, prefix, nodes);
+            let actual = self.node(&v.text, prefix, nodes);
+            self.name_port(&actual, v.span);
             map.insert(port.name.to_ascii_lowercase(), actual.into_owned());
         }
         // Parameters: the instance's values (evaluated where it stands),
@@ -1655,10 +1691,7 @@ impl<'d> Elab<'d> {
                 format!("unexpected '{}': expected key=value after the type", extra.text),
             ));
         }
-        let n: Vec<Cow<str>> = pos[..k]
-            .iter()
-            .map(|v| self.node(&v.text, v.span, prefix, nodes))
-            .collect();
+        let n: Vec<Cow<str>> = pos[..k].iter().map(|v| self.node(&v.text, prefix, nodes)).collect();
         // Text and file parameters (a column name, a data file) are taken
         // as written; files are resolved relative to this line's file.
         let mut texts: Vec<(String, String)> = Vec::new();
@@ -1691,7 +1724,9 @@ impl<'d> Elab<'d> {
         }
         let refs: Vec<&str> = n.iter().map(|s| &**s).collect();
         add(&mut self.circuit, info, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
+        let id = self.comp_spans.len();
         self.comp_spans.push(el.span);
+        self.record_new_nodes(id, &pos[..k], el.span);
         Ok(())
     }
 }

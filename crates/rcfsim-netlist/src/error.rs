@@ -234,10 +234,10 @@ impl ParseError {
             // Copy tabs so that the caret lines up however tabs are shown.
             let mut caret: String = text
                 .chars()
-                .take(span.col.saturating_sub(1))
+                .take(span.col.saturating_sub(1) as usize)
                 .map(|c| if c == '\t' { '\t' } else { ' ' })
                 .collect();
-            let short = span.col.saturating_sub(1).saturating_sub(caret.chars().count());
+            let short = (span.col.saturating_sub(1) as usize).saturating_sub(caret.chars().count());
             caret.extend(std::iter::repeat_n(' ', short.min(1000)));
             caret.push('^');
             let _ = write!(out, "\n{pad} |\n{number} | {text}\n{pad} | {caret}");

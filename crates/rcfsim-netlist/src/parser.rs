@@ -152,7 +152,7 @@ impl Parser<'_> {
                             span: head.span,
                             directive: name,
                             subckt: sub.name.clone(),
-                            open_line: sub.span.line,
+                            open_line: sub.span.line as usize,
                         });
                     }
                 }
@@ -606,7 +606,7 @@ fn ends(head: &Token, rest: &[Token], open: &mut Vec<Subckt>) -> Result<Subckt, 
                 span: t.span,
                 found: t.text.to_string(),
                 open: sub.name.clone(),
-                open_line: sub.span.line,
+                open_line: sub.span.line as usize,
             });
         }
     }

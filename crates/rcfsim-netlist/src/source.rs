@@ -6,37 +6,48 @@ use std::path::{Path, PathBuf};
 
 /// Identifies one file of a [`SourceMap`] (the deck or an included file).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct FileId(usize);
+pub struct FileId(u32);
 
 impl FileId {
     /// Position of the file in its [`SourceMap`], in the order files were added.
     pub fn index(self) -> usize {
-        self.0
+        self.0 as usize
     }
 }
 
 /// A position in a source file: 1-based line and column. Columns count
 /// characters (not bytes) of the physical line, a tab counting as one.
+/// Both are 32-bit (every value of a deck carries a span); beyond, they
+/// saturate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Span {
     /// The file.
     pub file: FileId,
     /// Line, from 1.
-    pub line: usize,
+    pub line: u32,
     /// Column, from 1.
-    pub col: usize,
+    pub col: u32,
+}
+
+/// `n` as a line or column number, saturating.
+fn narrow(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
 }
 
 impl Span {
     /// A span at `line`, `col` of `file`.
     pub fn new(file: FileId, line: usize, col: usize) -> Self {
-        Span { file, line, col }
+        Span {
+            file,
+            line: narrow(line),
+            col: narrow(col),
+        }
     }
 
     /// The same line, `n` columns further right.
     pub fn shifted(self, n: usize) -> Self {
         Span {
-            col: self.col.saturating_add(n),
+            col: self.col.saturating_add(narrow(n)),
             ..self
         }
     }
@@ -95,12 +106,12 @@ impl SourceMap {
             file.text = rest.to_string();
         }
         self.files.push(file);
-        FileId(self.files.len() - 1)
+        FileId(narrow(self.files.len() - 1))
     }
 
     /// The file `id`, or `None` for an id of another map.
     pub fn get(&self, id: FileId) -> Option<&SourceFile> {
-        self.files.get(id.0)
+        self.files.get(id.index())
     }
 
     /// Path of file `id`.
@@ -115,7 +126,7 @@ impl SourceMap {
 
     /// Text of the line `span` points into.
     pub fn line_at(&self, span: Span) -> Option<&str> {
-        self.line(span.file, span.line)
+        self.line(span.file, span.line as usize)
     }
 
     /// `PATH:LINE:COL` for `span` (`<unknown>` for a foreign file id).
@@ -139,7 +150,7 @@ impl SourceMap {
     /// The files with their ids, in the order they were added (the deck
     /// first, then its includes in reading order).
     pub fn iter(&self) -> impl Iterator<Item = (FileId, &SourceFile)> {
-        self.files.iter().enumerate().map(|(i, f)| (FileId(i), f))
+        self.files.iter().enumerate().map(|(i, f)| (FileId(narrow(i)), f))
     }
 }
 

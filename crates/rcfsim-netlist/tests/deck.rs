@@ -17,7 +17,7 @@ fn err(text: &str) -> ParseError {
 }
 
 /// (line, col) of an error.
-fn at(e: &ParseError) -> (usize, usize) {
+fn at(e: &ParseError) -> (u32, u32) {
     let s = e.span().expect("a span");
     (s.line, s.col)
 }
@@ -486,7 +486,7 @@ fn element_lines() {
 #[test]
 fn statement_spans() {
     let deck = ok("t\n  R1 a b 1\n.tran 1u 1m\n");
-    let spans: Vec<(usize, usize)> = deck.statements.iter().map(|s| (s.span().line, s.span().col)).collect();
+    let spans: Vec<(u32, u32)> = deck.statements.iter().map(|s| (s.span().line, s.span().col)).collect();
     assert_eq!(spans, [(2, 3), (3, 1)]);
 }
 

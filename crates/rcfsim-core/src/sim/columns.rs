@@ -16,7 +16,7 @@ pub(crate) fn non_finite_output(time: f64, c: &Column, unknowns: &[UnknownInfo],
     let label = |u: Unknown| {
         unknowns
             .get(u.0 as usize)
-            .map_or_else(|| "the reference".to_string(), |i| i.label.clone())
+            .map_or_else(|| "the reference".to_string(), |i| i.label())
     };
     let what = match c.probe {
         Probe::Unknown(u) => label(u),

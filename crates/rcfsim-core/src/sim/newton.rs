@@ -88,7 +88,7 @@ pub(crate) enum Fail {
 impl Fail {
     /// The error for a failure at `time`, naming unknowns and components.
     pub fn into_error(self, time: f64, unknowns: &[UnknownInfo], comps: &Components) -> SimError {
-        let label = |i: usize| unknowns[i].label.clone();
+        let label = |i: usize| unknowns[i].label();
         match self {
             Fail::Singular(col) => SimError::Singular {
                 time,

@@ -525,10 +525,7 @@ impl Simulator {
         let culprit = match b {
             Blame::Event(c) => format!("{} is chattering: its events", comp(c)),
             Blame::Newton(u, c) => {
-                let at = self
-                    .unknowns
-                    .get(u)
-                    .map_or_else(|| "-".to_string(), |u| u.label.clone());
+                let at = self.unknowns.get(u).map_or_else(|| "-".to_string(), |u| u.label());
                 match c {
                     Some(c) => format!("Newton failures ({}, worst at {at})", comp(c)),
                     None => format!("Newton failures (worst at {at})"),
