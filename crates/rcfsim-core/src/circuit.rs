@@ -10,6 +10,7 @@ use crate::integrate::StateStore;
 use crate::linsolve::{make_solver, FactorError};
 use crate::matrix::{PatternBuilder, Unknown};
 use crate::name_table::NameTable;
+use std::sync::Arc;
 // The reference-node names live with `Unknown::GROUND`, below the simulator;
 // re-exported here where they were first declared.
 pub use crate::matrix::{is_ground, GROUND_NAMES};
@@ -32,7 +33,9 @@ pub struct Circuit {
     /// Node names as first written, numbered as `nodes`.
     node_names: NameTable,
     pub(crate) comps: Vec<Box<dyn Unwired>>,
-    comp_names: NameTable,
+    /// Shared with whoever keeps the names past [`Circuit::build`] (the
+    /// elaborator, to locate errors): copied only if changed while shared.
+    comp_names: Arc<NameTable>,
     /// Node of every terminal, component after component (`GROUND` for the
     /// reference); component `i`'s are `conn_nodes[conn_start[i]..conn_start[i + 1]]`.
     conn_nodes: Vec<u32>,
@@ -49,12 +52,12 @@ impl Circuit {
     /// Node names are case-insensitive; `0` and `gnd` are the reference
     /// node. Returns the component's index (insertion order).
     pub fn add<C: Component>(&mut self, component: C, nodes: &[&str]) -> Result<usize, BuildError> {
-        let (id, added) = self.comp_names.insert(component.name());
+        let (id, added) = Arc::make_mut(&mut self.comp_names).insert(component.name());
         if !added {
             return Err(BuildError::DuplicateComponent(component.name().to_string()));
         }
         if let Err(e) = self.connect(component.name(), Component::terminals(&component), nodes) {
-            self.comp_names.pop();
+            Arc::make_mut(&mut self.comp_names).pop();
             return Err(e);
         }
         self.comps.push(Box::new(component));
@@ -153,9 +156,10 @@ impl Circuit {
         self.comp_names.get(name)
     }
 
-    /// The components' names, numbered as the components.
-    pub fn component_names(&self) -> &NameTable {
-        &self.comp_names
+    /// The components' names, numbered as the components (shared, not
+    /// copied).
+    pub fn component_names(&self) -> Arc<NameTable> {
+        Arc::clone(&self.comp_names)
     }
 
     /// Index of a node by name (case-insensitive; `None` for the reference).

@@ -25,7 +25,14 @@ pub struct NameTable {
     next: Vec<u32>,
     /// The hash's keys.
     seed: [u64; 2],
+    /// The numbers inserted or found last, by the low bits of their hash:
+    /// decks name a node on neighbouring lines (a ladder's `n5` on `R5`,
+    /// `C5` and `R6`), and this spares the probe of a cold index.
+    recent: [u32; RECENT],
 }
+
+/// Entries of [`NameTable::recent`] (a power of two).
+const RECENT: usize = 64;
 
 impl Default for NameTable {
     fn default() -> Self {
@@ -36,6 +43,7 @@ impl Default for NameTable {
             heads: HashMap::default(),
             next: Vec::new(),
             seed: [keys.hash_one(0u8), keys.hash_one(1u8)],
+            recent: [NONE; RECENT],
         }
     }
 }
@@ -81,12 +89,18 @@ impl NameTable {
 
     /// The number of `name`, added at the end when absent; true when added.
     pub fn insert(&mut self, name: &str) -> (usize, bool) {
+        let h = self.hash(name);
+        let slot = &mut self.recent[h as usize % RECENT];
+        if *slot != NONE && name_of(&self.text, &self.ends, *slot as usize).eq_ignore_ascii_case(name) {
+            return (*slot as usize, false);
+        }
         let new = self.ends.len() as u32;
-        let previous = match self.heads.entry(self.hash(name)) {
+        let previous = match self.heads.entry(h) {
             Entry::Occupied(mut e) => {
                 let mut i = *e.get();
                 while i != NONE {
                     if name_of(&self.text, &self.ends, i as usize).eq_ignore_ascii_case(name) {
+                        *slot = i;
                         return (i as usize, false);
                     }
                     i = self.next[i as usize];
@@ -98,6 +112,7 @@ impl NameTable {
                 NONE
             }
         };
+        *slot = new;
         self.text.push_str(name);
         self.ends.push(self.text.len());
         self.next.push(previous);
@@ -114,6 +129,11 @@ impl NameTable {
             NONE => self.heads.remove(&h),
             previous => self.heads.insert(h, previous),
         };
+        for r in &mut self.recent {
+            if *r == i as u32 {
+                *r = NONE;
+            }
+        }
         self.ends.pop();
         self.next.pop();
         self.text.truncate(self.ends.last().copied().unwrap_or(0));
@@ -129,15 +149,32 @@ impl NameTable {
             (p as u64) ^ ((p >> 64) as u64)
         };
         let mut h = self.seed[0] ^ name.len() as u64;
-        for chunk in name.as_bytes().chunks(8) {
-            let mut w = [0u8; 8];
-            w[..chunk.len()].copy_from_slice(chunk);
-            w.make_ascii_lowercase();
-            h = fold(h ^ u64::from_le_bytes(w), self.seed[1] | 1);
+        let mut chunks = name.as_bytes().chunks_exact(8);
+        for c in &mut chunks {
+            let w = u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]);
+            h = fold(h ^ lower8(w), self.seed[1] | 1);
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let w = rest.iter().rev().fold(0u64, |w, &b| (w << 8) | u64::from(b));
+            h = fold(h ^ lower8(w), self.seed[1] | 1);
         }
         let h = fold(h, K);
         (h ^ (h >> 32)) as u32
     }
+}
+
+/// The eight bytes of `w` in ASCII lower case: 0x20 added to each byte in
+/// `A..=Z` (a byte is upper case when adding 0x3f carries into its high bit
+/// and adding 0x25 does not, for bytes below 0x80).
+fn lower8(w: u64) -> u64 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    let low = w & LOW7;
+    let from_a = low.wrapping_add(0x3f3f_3f3f_3f3f_3f3f);
+    let past_z = low.wrapping_add(0x2525_2525_2525_2525);
+    let upper = from_a & !past_z & !w & HIGH;
+    w | (upper >> 2)
 }
 
 /// The hasher of keys that are hashes already: spread over the high bits,
@@ -177,6 +214,16 @@ mod tests {
         assert_eq!(t.name(0), "In");
         assert_eq!(t.name(2), long);
         assert_eq!(t.len(), 3);
+    }
+
+    #[test]
+    fn lower8_lowers_ascii_letters_only() {
+        let all: Vec<u8> = (0..=255u8).collect();
+        for c in all.chunks(8) {
+            let w = u64::from_le_bytes(c.try_into().unwrap());
+            let want: Vec<u8> = c.iter().map(u8::to_ascii_lowercase).collect();
+            assert_eq!(lower8(w).to_le_bytes().to_vec(), want);
+        }
     }
 
     #[test]

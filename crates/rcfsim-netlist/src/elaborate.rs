@@ -120,7 +120,7 @@ pub struct Elaborated {
     /// The element line of every component, by component index.
     pub comp_spans: Vec<Span>,
     /// Component names (ASCII case ignored), numbered as `comp_spans`.
-    comp_names: NameTable,
+    comp_names: std::sync::Arc<NameTable>,
     /// The title line.
     pub title_span: Span,
     /// The first line naming each node, numbered as the circuit's nodes.
@@ -302,7 +302,7 @@ pub fn elaborate(deck: &Deck, map: &SourceMap, registry: &Registry) -> Result<El
     }
     check_duplicates(&deck.statements)?;
     e.expand(&deck.statements, Rc::new(scope))?;
-    let comp_names = e.circuit.component_names().clone();
+    let comp_names = e.circuit.component_names();
     Ok(Elaborated {
         title: deck.title.clone(),
         title_span: deck.title_span,
@@ -869,10 +869,10 @@ impl<'d> Elab<'d> {
     }
 
     fn element(&mut self, el: &'d Element, scope: &Scope<'_>, prefix: &str, nodes: &NodeMap) -> Result<(), DeckError> {
-        let name = if prefix.is_empty() {
-            el.name.to_string()
+        let name: Cow<str> = if prefix.is_empty() {
+            Cow::Borrowed(&el.name)
         } else {
-            format!("{prefix}.{}", el.name)
+            Cow::Owned(format!("{prefix}.{}", el.name))
         };
         let letter = el.letter().to_ascii_uppercase();
         let (pos, rest) = self.split(el);
@@ -934,18 +934,26 @@ impl<'d> Elab<'d> {
                     self.node(&pos[0].text, prefix, nodes),
                     self.node(&pos[1].text, prefix, nodes),
                 ];
-                let mut given: Vec<(String, f64)> = Vec::new();
-                if let Some(v) = pos.get(2) {
-                    given.push((main.to_string(), self.eval(v, scope, main)?));
-                }
+                let value = match pos.get(2) {
+                    Some(v) => Some(self.eval(v, scope, main)?),
+                    None => None,
+                };
                 if pos.len() > 3 {
                     return Err(at(
                         pos[3].span,
                         format!("unexpected '{}': expected key=value after the value", pos[3].text),
                     ));
                 }
-                given.extend(self.pairs(&rest, scope, &el.name)?);
-                let p = self.resolve(info, &name, &given, el.span)?;
+                let pairs = self.pairs(&rest, scope, &el.name)?;
+                // The value, then the pairs (on the stack for a plain `R1 a b 10`).
+                let p = match value {
+                    Some(v) if pairs.is_empty() => self.resolve_refs(info, &name, &[(main, v)], el.span)?,
+                    _ => {
+                        let mut given: Vec<(&str, f64)> = value.map(|v| (main, v)).into_iter().collect();
+                        given.extend(pairs.iter().map(|(k, v)| (k.as_str(), *v)));
+                        self.resolve_refs(info, &name, &given, el.span)?
+                    }
+                };
                 let span = el.span;
                 match letter {
                     'R' => self.add(
@@ -1128,7 +1136,17 @@ impl<'d> Elab<'d> {
         span: Span,
     ) -> Result<ParamValues, DeckError> {
         let g: Vec<(&str, f64)> = given.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-        ParamValues::resolve(info.params, name, &g).map_err(|e| at(span, e.to_string()))
+        self.resolve_refs(info, name, &g, span)
+    }
+
+    fn resolve_refs(
+        &self,
+        info: &'static Descriptor,
+        name: &str,
+        given: &[(&str, f64)],
+        span: Span,
+    ) -> Result<ParamValues, DeckError> {
+        ParamValues::resolve(info.params, name, given).map_err(|e| at(span, e.to_string()))
     }
 
     fn model(&self, v: &Value, ty: &str) -> Result<&'d Model, DeckError> {

@@ -90,6 +90,21 @@ fn ends_word(c: char) -> bool {
     c.is_whitespace() || matches!(c, '=' | '(' | ')' | ',' | '{' | '}' | '\'' | '"' | ';')
 }
 
+/// [`ends_word`] for the ASCII characters, by code (`char::is_whitespace`
+/// in ASCII is tab to carriage return and the space).
+const ENDS_WORD_ASCII: [bool; 128] = {
+    let mut t = [false; 128];
+    let mut i = 0;
+    while i < 128 {
+        t[i] = matches!(
+            i as u8,
+            b'\t'..=b'\r' | b' ' | b'=' | b'(' | b')' | b',' | b'{' | b'}' | b'\'' | b'"' | b';'
+        );
+        i += 1;
+    }
+    t
+};
+
 /// [`tokenize`] from character `skip` on (past a continuation `+`); also
 /// returns the span just after the last token, for "found end of line".
 pub(crate) fn lex(line: &str, skip: usize, file: FileId, line_no: usize) -> Result<(Vec<Token>, Span), ParseError> {
@@ -109,11 +124,33 @@ struct Cursor<'a> {
 
 impl Cursor<'_> {
     fn peek(&self) -> Option<char> {
-        self.line[self.byte..].chars().next()
+        match self.line.as_bytes().get(self.byte) {
+            Some(&b) if b.is_ascii() => Some(char::from(b)),
+            Some(_) => self.line[self.byte..].chars().next(),
+            None => None,
+        }
     }
     fn bump(&mut self, c: char) {
         self.byte += c.len_utf8();
         self.col += 1;
+    }
+    /// Past the rest of a word (ASCII a byte at a time, the rest decoded).
+    fn skip_word(&mut self) {
+        let bytes = self.line.as_bytes();
+        while let Some(&b) = bytes.get(self.byte) {
+            if b.is_ascii() {
+                if ENDS_WORD_ASCII[usize::from(b)] {
+                    return;
+                }
+                self.byte += 1;
+                self.col += 1;
+            } else {
+                match self.peek() {
+                    Some(c) if !ends_word(c) => self.bump(c),
+                    _ => return,
+                }
+            }
+        }
     }
 }
 
@@ -210,9 +247,7 @@ fn lex_into(
                 });
             }
             _ => {
-                while let Some(c) = cur.peek().filter(|&c| !ends_word(c)) {
-                    cur.bump(c);
-                }
+                cur.skip_word();
                 TokenKind::Word
             }
         };
@@ -345,6 +380,13 @@ mod tests {
 
     fn texts(line: &str) -> Vec<String> {
         kinds_and_texts(line).into_iter().map(|(_, t)| t).collect()
+    }
+
+    #[test]
+    fn the_ascii_table_agrees_with_ends_word() {
+        for b in 0..128u8 {
+            assert_eq!(ENDS_WORD_ASCII[usize::from(b)], ends_word(char::from(b)), "{b:#x}");
+        }
     }
 
     #[test]

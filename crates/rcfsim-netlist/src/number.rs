@@ -80,15 +80,38 @@ pub fn parse_number(text: &str) -> Option<f64> {
 /// `MANTISSAeEXPONENT` read as the nearest `f64`, the text composed on the
 /// stack (numbers are most of a deck's words).
 fn decimal(mantissa: &str, exponent: i64) -> Option<f64> {
-    use std::io::Write;
+    if exponent == 0 {
+        // The same number: the mantissa alone is valid float syntax.
+        return mantissa.parse().ok();
+    }
     let mut buf = [0u8; 64];
-    let mut w = &mut buf[..];
-    let room = w.len();
-    if write!(w, "{mantissa}e{exponent}").is_err() {
-        // A mantissa of more than 40-odd digits.
+    let m = mantissa.as_bytes();
+    // Room for 'e', a sign and the 19 digits of an i64.
+    if m.len() + 21 > buf.len() {
         return format!("{mantissa}e{exponent}").parse().ok();
     }
-    let len = room - w.len();
+    buf[..m.len()].copy_from_slice(m);
+    let mut len = m.len();
+    buf[len] = b'e';
+    len += 1;
+    if exponent < 0 {
+        buf[len] = b'-';
+        len += 1;
+    }
+    let mut digits = [0u8; 20];
+    let (mut e, mut k) = (exponent.unsigned_abs(), 0);
+    loop {
+        digits[k] = b'0' + (e % 10) as u8;
+        k += 1;
+        e /= 10;
+        if e == 0 {
+            break;
+        }
+    }
+    for &d in digits[..k].iter().rev() {
+        buf[len] = d;
+        len += 1;
+    }
     std::str::from_utf8(&buf[..len]).ok()?.parse().ok()
 }
 

@@ -44,9 +44,10 @@ impl ShortStr {
     #[inline]
     pub fn as_str(&self) -> &str {
         match &self.0 {
-            // The bytes were copied from a `str`, whole, so they are UTF-8;
-            // the fallback is never taken.
-            Repr::Inline { len, bytes } => std::str::from_utf8(&bytes[..*len as usize]).unwrap_or_default(),
+            // SAFETY: `bytes[..len]` is only ever written by `new`, as a
+            // copy of a whole `str`, so it is UTF-8 (checking it again on
+            // every read showed in the parse's profile).
+            Repr::Inline { len, bytes } => unsafe { std::str::from_utf8_unchecked(&bytes[..*len as usize]) },
             Repr::Heap(s) => s,
         }
     }
