@@ -231,30 +231,37 @@ impl Circuit {
         let n = unknowns.len();
         let mut pattern = PatternBuilder::default();
         let mut store = StateStore::new();
-        let mut wirings = Vec::with_capacity(comps.len());
-        for (ci, c) in comps.iter().enumerate() {
-            let lookup = |name: &str| -> Option<OtherComponent<'_>> {
-                let i = comp_names.get(name)?;
-                (i != ci).then(|| OtherComponent {
-                    descriptor: comps[i].descriptor(),
-                    internals: internals(i),
-                    component: comps[i].as_any(),
-                })
-            };
-            let mut s = Setup {
-                index: ci,
-                terminals: terminals(ci),
-                terminal_decls: c.terminals(),
-                internals: internals(ci),
-                pattern: &mut pattern,
-                store: &mut store,
-                lookup: &lookup,
-            };
-            wirings.push(c.setup(&mut s)?);
-        }
+        // Each component is wired as soon as its setup returns; a lookup of
+        // another finds it wired (before) or still waiting (after).
+        let mut waiting: Vec<Option<Box<dyn Unwired>>> = comps.into_iter().map(Some).collect();
         let mut wired = Components::default();
-        for (c, w) in comps.into_iter().zip(wirings) {
-            c.wire(w, &mut wired);
+        for ci in 0..waiting.len() {
+            let Some(c) = waiting[ci].take() else { continue };
+            let wiring = {
+                let lookup = |name: &str| -> Option<OtherComponent<'_>> {
+                    let i = comp_names.get(name).filter(|&i| i != ci)?;
+                    let (descriptor, component) = match waiting.get(i) {
+                        Some(Some(u)) => (u.descriptor(), u.as_any()),
+                        _ => (wired.get(i).descriptor(), wired.get(i).as_any()),
+                    };
+                    Some(OtherComponent {
+                        descriptor,
+                        internals: internals(i),
+                        component,
+                    })
+                };
+                let mut s = Setup {
+                    index: ci,
+                    terminals: terminals(ci),
+                    terminal_decls: c.terminals(),
+                    internals: internals(ci),
+                    pattern: &mut pattern,
+                    store: &mut store,
+                    lookup: &lookup,
+                };
+                c.setup(&mut s)?
+            };
+            c.wire(wiring, &mut wired);
         }
         let comps = wired;
         let pattern = pattern.build(n);

@@ -731,12 +731,9 @@ impl LinearSolver for SparseLu {
         self.work = vec![0.0; p.n];
         self.row_scale = vec![1.0; p.n];
         self.scaled = vec![0.0; p.nnz()];
-        let fwd = crate::ordering::nested_dissection(p);
-        let mut inv = vec![0; p.n];
-        for (k, &v) in fwd.iter().enumerate() {
-            inv[v] = k;
-        }
-        self.nd = (fwd, inv);
+        // The nested-dissection order is made at the first factorisation,
+        // which compares it with COLAMD's (a deck only checked needs neither).
+        self.nd = (Vec::new(), Vec::new());
         self.use_nd = false;
         self.symbolic = Some(symbolic);
         self.numeric = Numeric::Undecided;
@@ -752,6 +749,14 @@ impl LinearSolver for SparseLu {
         let row_scale = &self.row_scale[..];
         self.factored = false;
         if matches!(self.numeric, Numeric::Undecided) {
+            if self.nd.0.len() != p.n {
+                let fwd = crate::ordering::nested_dissection(p);
+                let mut inv = vec![0; p.n];
+                for (k, &v) in fwd.iter().enumerate() {
+                    inv[v] = k;
+                }
+                self.nd = (fwd, inv);
+            }
             // Simplicial factors in both orders; the shallower nested
             // dissection wins unless it fills in noticeably more.
             let mem = self.simplicial_mem.as_mut().expect("analyzed");

@@ -67,27 +67,44 @@ impl PatternBuilder {
 
     /// Build the pattern for an `n × n` system. Returns it with the slot map.
     pub fn build(self, n: usize) -> Pattern {
-        let mut pairs: Vec<(u32, u32)> = self
-            .entries
-            .iter()
-            .copied()
-            .filter(|&(c, r)| c != u32::MAX && r != u32::MAX)
-            .collect();
-        // Every diagonal is present: gmin, pivoting and Matrix Market export
-        // all want it, and it costs n entries.
-        pairs.extend((0..n as u32).map(|i| (i, i)));
-        pairs.sort_unstable();
-        pairs.dedup();
-        let nnz = pairs.len();
-        let mut col_ptr = vec![0usize; n + 1];
-        let mut row_idx = Vec::with_capacity(nnz);
-        for &(c, r) in &pairs {
-            col_ptr[c as usize + 1] += 1;
-            row_idx.push(r as usize);
+        let inside = |&&(c, r): &&(u32, u32)| c != u32::MAX && r != u32::MAX;
+        // Rows bucketed by column (a counting sort: columns hold a few
+        // entries each), then each column sorted and deduplicated. Every
+        // diagonal is present: gmin, pivoting and Matrix Market export all
+        // want it, and it costs n entries.
+        let mut start = vec![0usize; n + 1];
+        for &(c, _) in self.entries.iter().filter(inside) {
+            start[c as usize + 1] += 1;
         }
         for j in 0..n {
-            col_ptr[j + 1] += col_ptr[j];
+            start[j + 1] += start[j] + 1;
         }
+        let mut fill = start.clone();
+        let mut rows = vec![0u32; start[n]];
+        for j in 0..n {
+            rows[fill[j]] = j as u32;
+            fill[j] += 1;
+        }
+        for &(c, r) in self.entries.iter().filter(inside) {
+            rows[fill[c as usize]] = r;
+            fill[c as usize] += 1;
+        }
+        drop(fill);
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut row_idx = Vec::with_capacity(rows.len());
+        for j in 0..n {
+            let col = &mut rows[start[j]..start[j + 1]];
+            col.sort_unstable();
+            let before = row_idx.len();
+            for &r in col.iter() {
+                let r = r as usize;
+                if row_idx.len() == before || row_idx.last() != Some(&r) {
+                    row_idx.push(r);
+                }
+            }
+            col_ptr[j + 1] = row_idx.len();
+        }
+        let nnz = row_idx.len();
         let find = |c: u32, r: u32| -> usize {
             if c == u32::MAX || r == u32::MAX {
                 return nnz; // trash
