@@ -9,6 +9,7 @@ use rcfsim::lib::Registry;
 use rcfsim_netlist::elaborate::elaborate;
 use rcfsim_netlist::{parse_str, SourceMap};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -16,16 +17,30 @@ struct Counting;
 
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the thread under test: only its allocations are counted. The
+    /// test harness's main thread, waiting for the result, sets up its
+    /// channel's context (an allocation) at a moment that may fall inside
+    /// the window counted.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.with(Cell::get) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -57,6 +72,7 @@ fn allocations(n: usize, registry: &Registry) -> usize {
 
 #[test]
 fn a_deck_costs_a_few_allocations_per_element() {
+    COUNTED.with(|c| c.set(true));
     let registry = Registry::builtin();
     let (a, b) = (allocations(2_000, &registry), allocations(4_000, &registry));
     // Per element of the 4,000 added by the larger deck.

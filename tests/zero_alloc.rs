@@ -7,22 +7,37 @@ use rcfsim::lib::electrical::basic::*;
 use rcfsim::lib::electrical::sources::*;
 use rcfsim::ColumnByName;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the thread under test: only its allocations are counted. The
+    /// test harness's main thread, waiting for the result, sets up its
+    /// channel's context (an allocation) at a moment that may fall inside
+    /// the window counted.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.with(Cell::get) {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -102,6 +117,7 @@ fn allocations_in_1000_steps_after_warm_up(sim: &mut Simulator, cols: &[Column])
 
 #[test]
 fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
+    COUNTED.with(|c| c.set(true));
     for method in Method::ALL {
         for solver in [SolverKind::Sparse, SolverKind::Dense] {
             let n = if solver == SolverKind::Dense { 10 } else { 500 };
@@ -125,8 +141,7 @@ fn thousand_fixed_steps_after_warm_up_allocate_nothing() {
 /// The refactoring path (every nonlinear circuit takes it every Newton
 /// iteration): with a numeric factorisation forced every step, the
 /// fixed-order refactorisation and its solves allocate nothing either.
-/// (Called from the test above: the counter is global, and a test running
-/// beside it on another thread would be counted too.)
+/// (Called from the test above, on the one thread counted.)
 fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
     for solver in [SolverKind::Sparse, SolverKind::Dense] {
         let n = if solver == SolverKind::Dense { 10 } else { 500 };
