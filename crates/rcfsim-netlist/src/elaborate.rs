@@ -25,6 +25,7 @@ use rcfsim_core::component::{Descriptor, FromParams};
 use rcfsim_core::error::BuildError;
 use rcfsim_core::integrate::Method;
 use rcfsim_core::linsolve::SolverKind;
+use rcfsim_core::name_table::NameTable;
 use rcfsim_core::param::ParamValues;
 use rcfsim_core::sim::{Options, Simulator, Stepping, TranSpec};
 use rcfsim_core::suggest::suggest;
@@ -35,6 +36,7 @@ use rcfsim_lib::electrical::semiconductors::Diode;
 use rcfsim_lib::electrical::sources::{CurrentSource, VoltageSource, Waveform};
 use rcfsim_lib::electrical::switches::Switch;
 use rcfsim_lib::Registry;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -82,7 +84,7 @@ impl DeckError {
                     let pad = " ".repeat(number.len());
                     let caret: String = text
                         .chars()
-                        .take(span.col.saturating_sub(1))
+                        .take(span.col.saturating_sub(1) as usize)
                         .map(|c| if c == '\t' { '\t' } else { ' ' })
                         .collect();
                     let _ = write!(out, "\n{pad} |\n{number} | {text}\n{pad} | {caret}^");
@@ -126,12 +128,12 @@ pub struct Elaborated {
     pub ics: Vec<(String, f64, Span)>,
     /// The element line of every component, by component index.
     pub comp_spans: Vec<Span>,
-    /// The element line of every component, by lower-case name.
-    pub comp_lines: HashMap<String, Span>,
+    /// Component names (ASCII case ignored), numbered as `comp_spans`.
+    comp_names: std::sync::Arc<NameTable>,
     /// The title line.
     pub title_span: Span,
-    /// The first line naming each node (lower case).
-    pub node_spans: HashMap<String, Span>,
+    /// The first line naming each node, numbered as the circuit's nodes.
+    node_spans: Vec<Span>,
     /// Warnings (ignored options and model parameters).
     pub warnings: Vec<String>,
 }
@@ -162,8 +164,8 @@ impl Elaborated {
         let span = match &e {
             BuildError::FloatingNode { node, .. }
             | BuildError::CutSet { node, .. }
-            | BuildError::NoDcPath { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
-            BuildError::DomainMismatch { node, .. } => self.node_spans.get(&node.to_ascii_lowercase()).copied(),
+            | BuildError::NoDcPath { node, .. } => self.node_span(node),
+            BuildError::DomainMismatch { node, .. } => self.node_span(node),
             BuildError::SourceLoop { component, .. }
             | BuildError::Reference { component, .. }
             | BuildError::BadParameter { component, .. }
@@ -178,8 +180,17 @@ impl Elaborated {
         }
     }
 
-    fn comp_span(&self, name: &str) -> Option<Span> {
-        self.comp_lines.get(&name.to_ascii_lowercase()).copied()
+    /// The element line of component `name` (ASCII case ignored).
+    pub fn comp_span(&self, name: &str) -> Option<Span> {
+        self.comp_names.get(name).map(|i| self.comp_spans[i])
+    }
+
+    /// The first line naming node `name` (ASCII case ignored), while the
+    /// circuit is here.
+    pub fn node_span(&self, name: &str) -> Option<Span> {
+        self.circuit
+            .node_index(name)
+            .and_then(|i| self.node_spans.get(i).copied())
     }
 }
 
@@ -288,7 +299,9 @@ pub fn elaborate_with(
         registry,
         circuit: Circuit::new(),
         comp_spans: Vec::new(),
-        node_spans: HashMap::new(),
+        node_spans: Vec::new(),
+        port_names: NameTable::new(),
+        port_spans: Vec::new(),
         warnings: Vec::new(),
         models: HashMap::new(),
         tstep: 1.0,
@@ -459,13 +472,11 @@ pub fn elaborate_with(
         .filter_map(|n| scope.get(n).map(|v| (n.to_string(), v)))
         .collect();
     e.expand(&deck.statements, Rc::new(scope))?;
-    let comp_lines = (0..e.circuit.component_count())
-        .map(|i| (e.circuit.component_name(i).to_ascii_lowercase(), e.comp_spans[i]))
-        .collect();
+    let comp_names = e.circuit.component_names();
     Ok(Elaborated {
         title: deck.title.clone(),
         title_span: deck.title_span,
-        comp_lines,
+        comp_names,
         circuit: e.circuit,
         options,
         analyses,
@@ -834,7 +845,12 @@ struct Elab<'d> {
     registry: &'d Registry,
     circuit: Circuit,
     comp_spans: Vec<Span>,
-    node_spans: HashMap<String, Span>,
+    /// The first line naming each node of the circuit, by node number.
+    node_spans: Vec<Span>,
+    /// Nodes named on `X` lines before any element connects to them, with
+    /// those lines (the first line naming a node may be an instance's).
+    port_names: NameTable,
+    port_spans: Vec<Span>,
     warnings: Vec<String>,
     models: HashMap<String, &'d Model>,
     tstep: f64,
@@ -980,31 +996,79 @@ impl<'d> Elab<'d> {
         Ok(())
     }
 
-    fn node(&mut self, name: &str, span: Span, prefix: &str, map: &NodeMap) -> String {
-        let lower = name.to_ascii_lowercase();
+    /// The circuit's name for node `name` written under `prefix` with the
+    /// port map `map`.
+    fn node<'a>(&self, name: &'a str, prefix: &str, map: &NodeMap) -> Cow<'a, str> {
         let full = if rcfsim_core::circuit::is_ground(name) {
-            "0".to_string()
-        } else if let Some(m) = map.get(&lower) {
-            m.clone()
+            Cow::Borrowed("0")
+        } else if let Some(m) = (!map.is_empty()).then(|| map.get(&name.to_ascii_lowercase())).flatten() {
+            Cow::Owned(m.clone())
         } else if prefix.is_empty() {
-            name.to_string()
+            Cow::Borrowed(name)
         } else {
-            format!("{}.{}", prefix.to_ascii_lowercase(), name)
+            Cow::Owned(format!("{}.{}", prefix.to_ascii_lowercase(), name))
         };
-        self.node_spans.entry(full.to_ascii_lowercase()).or_insert(span);
         full
+    }
+
+    /// Record `span` as where node `name`, named on an `X` line, first
+    /// appears, unless an element or an earlier instance named it before.
+    fn name_port(&mut self, name: &str, span: Span) {
+        if self.circuit.node_index(name).is_none() && self.port_names.insert(name).1 {
+            self.port_spans.push(span);
+        }
+    }
+
+    /// The first lines naming the nodes that component `id`, just added,
+    /// created: its terminals' `spans`, or the `X` line that named one first.
+    fn record_new_nodes(&mut self, id: usize, terminals: &[&Value], line: Span) {
+        let Self {
+            circuit,
+            node_spans,
+            port_names,
+            port_spans,
+            ..
+        } = self;
+        for (t, node) in circuit.terminal_nodes(id).enumerate() {
+            // New nodes are numbered in terminal order, after the old ones.
+            if node != Some(node_spans.len()) {
+                continue;
+            }
+            let port = match port_names.is_empty() {
+                true => None,
+                false => port_names.get(circuit.node_name(node_spans.len())),
+            };
+            let span = match port {
+                Some(i) => port_spans[i],
+                None => terminals.get(t).map_or(line, |v| v.span),
+            };
+            node_spans.push(span);
+        }
     }
 
     fn add<T: rcfsim_core::Component + 'static>(
         &mut self,
         c: T,
-        nodes: &[String],
+        nodes: &[Cow<'_, str>],
+        terminals: &[&Value],
         span: Span,
     ) -> Result<(), DeckError> {
-        let refs: Vec<&str> = nodes.iter().map(String::as_str).collect();
-        let id = self.circuit.add(c, &refs).map_err(|e| at(span, e.to_string()))?;
+        // The names as `&str`s, on the stack for SPICE's elements.
+        let mut few = [""; 4];
+        let many: Vec<&str>;
+        let refs: &[&str] = if nodes.len() <= few.len() {
+            for (r, n) in few.iter_mut().zip(nodes) {
+                *r = n;
+            }
+            &few[..nodes.len()]
+        } else {
+            many = nodes.iter().map(|n| &**n).collect();
+            &many
+        };
+        let id = self.circuit.add(c, refs).map_err(|e| at(span, e.to_string()))?;
         debug_assert_eq!(id, self.comp_spans.len());
         self.comp_spans.push(span);
+        self.record_new_nodes(id, terminals, span);
         Ok(())
     }
 
@@ -1026,10 +1090,10 @@ impl<'d> Elab<'d> {
     }
 
     fn element(&mut self, el: &'d Element, scope: &Scope<'_>, prefix: &str, nodes: &NodeMap) -> Result<(), DeckError> {
-        let name = if prefix.is_empty() {
-            el.name.clone()
+        let name: Cow<str> = if prefix.is_empty() {
+            Cow::Borrowed(&el.name)
         } else {
-            format!("{prefix}.{}", el.name)
+            Cow::Owned(format!("{prefix}.{}", el.name))
         };
         let letter = el.letter().to_ascii_uppercase();
         let (pos, rest) = self.split(el);
@@ -1088,36 +1152,47 @@ impl<'d> Elab<'d> {
                     ));
                 }
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
-                let mut given: Vec<(String, f64)> = Vec::new();
-                if let Some(v) = pos.get(2) {
-                    given.push((main.to_string(), self.eval(v, scope, main)?));
-                }
+                let value = match pos.get(2) {
+                    Some(v) => Some(self.eval(v, scope, main)?),
+                    None => None,
+                };
                 if pos.len() > 3 {
                     return Err(at(
                         pos[3].span,
                         format!("unexpected '{}': expected key=value after the value", pos[3].text),
                     ));
                 }
-                given.extend(self.pairs(&rest, scope, &el.name)?);
-                let p = self.resolve(info, &name, &given, el.span)?;
+                let pairs = self.pairs(&rest, scope, &el.name)?;
+                // The value, then the pairs (on the stack for a plain `R1 a b 10`).
+                let p = match value {
+                    Some(v) if pairs.is_empty() => self.resolve_refs(info, &name, &[(main, v)], el.span)?,
+                    _ => {
+                        let mut given: Vec<(&str, f64)> = value.map(|v| (main, v)).into_iter().collect();
+                        given.extend(pairs.iter().map(|(k, v)| (k.as_str(), *v)));
+                        self.resolve_refs(info, &name, &given, el.span)?
+                    }
+                };
                 let span = el.span;
                 match letter {
                     'R' => self.add(
                         Resistor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                     'C' => self.add(
                         Capacitor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                     _ => self.add(
                         Inductor::from_params(&name, &p).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     ),
                 }
@@ -1137,13 +1212,13 @@ impl<'d> Elab<'d> {
                     ));
                 }
                 let c = Coupling::new(&name, &l1, &l2, k).map_err(|e| at(pos[2].span, e.to_string()))?;
-                self.add(c, &[], el.span)
+                self.add(c, &[], &[], el.span)
             }
             'V' | 'I' => {
                 need(2, "two nodes")?;
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
                 let wave = self.source_waveform(el, &pos[2..], &rest, scope)?;
                 let span = el.span;
@@ -1151,26 +1226,26 @@ impl<'d> Elab<'d> {
                     self.add(
                         VoltageSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     )
                 } else {
                     self.add(
                         CurrentSource::new(&name, wave).map_err(|e| at(span, e.to_string()))?,
                         &n,
+                        &pos,
                         span,
                     )
                 }
             }
             'E' | 'G' => {
                 need(5, "four nodes and a gain (E1 p n cp cn gain)")?;
-                let n: Vec<String> = (0..4)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..4).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let g = self.eval(pos[4], scope, "gain")?;
                 if letter == 'E' {
-                    self.add(Vcvs::new(&name, g), &n, el.span)
+                    self.add(Vcvs::new(&name, g), &n, &pos, el.span)
                 } else {
-                    self.add(Vccs::new(&name, g), &n, el.span)
+                    self.add(Vccs::new(&name, g), &n, &pos, el.span)
                 }
             }
             'F' | 'H' => {
@@ -1178,22 +1253,20 @@ impl<'d> Elab<'d> {
                     4,
                     "two nodes, a controlling voltage source and a gain (F1 p n VSENSE gain)",
                 )?;
-                let n: Vec<String> = (0..2)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..2).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let ctl = self.scoped(prefix, &pos[2].text);
                 let g = self.eval(pos[3], scope, "gain")?;
                 if letter == 'F' {
-                    self.add(Cccs::new(&name, &ctl, g), &n, el.span)
+                    self.add(Cccs::new(&name, &ctl, g), &n, &pos, el.span)
                 } else {
-                    self.add(Ccvs::new(&name, &ctl, g), &n, el.span)
+                    self.add(Ccvs::new(&name, &ctl, g), &n, &pos, el.span)
                 }
             }
             'D' => {
                 need(3, "an anode, a cathode and a model name (D1 a k dmod)")?;
                 let n = [
-                    self.node(&pos[0].text, pos[0].span, prefix, nodes),
-                    self.node(&pos[1].text, pos[1].span, prefix, nodes),
+                    self.node(&pos[0].text, prefix, nodes),
+                    self.node(&pos[1].text, prefix, nodes),
                 ];
                 let model = self.model(pos[2], "d")?;
                 let given = self.model_params(
@@ -1206,13 +1279,11 @@ impl<'d> Elab<'d> {
                 )?;
                 let p = self.resolve(Diode::DESCRIPTOR, &name, &given, model.span)?;
                 let d = Diode::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
-                self.add(d, &n, el.span)
+                self.add(d, &n, &pos, el.span)
             }
             'S' => {
                 need(5, "four nodes and a model name (S1 p n cp cn swmod)")?;
-                let n: Vec<String> = (0..4)
-                    .map(|k| self.node(&pos[k].text, pos[k].span, prefix, nodes))
-                    .collect();
+                let n: Vec<Cow<str>> = (0..4).map(|k| self.node(&pos[k].text, prefix, nodes)).collect();
                 let model = self.model(pos[4], "sw")?;
                 let mut given = self.model_params(model, Switch::DESCRIPTOR, scope, &[])?;
                 match pos.get(5).map(|v| v.lower()) {
@@ -1228,7 +1299,7 @@ impl<'d> Elab<'d> {
                 }
                 let p = self.resolve(Switch::DESCRIPTOR, &name, &given, model.span)?;
                 let s = Switch::from_params(&name, &p).map_err(|e| at(el.span, e.to_string()))?;
-                self.add(s, &n, el.span)
+                self.add(s, &n, &pos, el.span)
             }
             // Expanded by `Elab::expand`, which never hands one here.
             'X' => Err(at(
@@ -1286,7 +1357,17 @@ impl<'d> Elab<'d> {
         span: Span,
     ) -> Result<ParamValues, DeckError> {
         let g: Vec<(&str, f64)> = given.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-        ParamValues::resolve(info.params, name, &g).map_err(|e| at(span, e.to_string()))
+        self.resolve_refs(info, name, &g, span)
+    }
+
+    fn resolve_refs(
+        &self,
+        info: &'static Descriptor,
+        name: &str,
+        given: &[(&str, f64)],
+        span: Span,
+    ) -> Result<ParamValues, DeckError> {
+        ParamValues::resolve(info.params, name, given).map_err(|e| at(span, e.to_string()))
     }
 
     fn model(&self, v: &Value, ty: &str) -> Result<&'d Model, DeckError> {
@@ -1590,8 +1671,9 @@ impl<'d> Elab<'d> {
         self.check_size(el, sub)?;
         let mut map = NodeMap::new();
         for (port, v) in sub.ports.iter().zip(node_vs) {
-            let actual = self.node(&v.text, v.span, prefix, nodes);
-            map.insert(port.name.to_ascii_lowercase(), actual);
+            let actual = self.node(&v.text, prefix, nodes);
+            self.name_port(&actual, v.span);
+            map.insert(port.name.to_ascii_lowercase(), actual.into_owned());
         }
         // Parameters: the instance's values (evaluated where it stands),
         // then the definition's defaults (evaluated inside).
@@ -1874,10 +1956,7 @@ impl<'d> Elab<'d> {
                 format!("unexpected '{}': expected key=value after the type", extra.text),
             ));
         }
-        let n: Vec<String> = pos[..k]
-            .iter()
-            .map(|v| self.node(&v.text, v.span, prefix, nodes))
-            .collect();
+        let n: Vec<Cow<str>> = pos[..k].iter().map(|v| self.node(&v.text, prefix, nodes)).collect();
         // Text and file parameters (a column name, a data file) are taken
         // as written; files are resolved relative to this line's file.
         let mut texts: Vec<(String, String)> = Vec::new();
@@ -1886,7 +1965,7 @@ impl<'d> Elab<'d> {
             if let Arg::Pair(pr) = a {
                 if let Some(spec) = info.params.iter().find(|s| s.matches(&pr.key)) {
                     if spec.is_text() {
-                        let text = pr.value.text.clone();
+                        let text = pr.value.text.to_string();
                         let text = if spec.constraint == rcfsim_core::param::Constraint::File {
                             self.data_path(&text, pr.span).to_string_lossy().into_owned()
                         } else {
@@ -1908,9 +1987,11 @@ impl<'d> Elab<'d> {
         if present.len() != k {
             return Err(at(el.span, terminal_count_message(&el.name, info, &present, k)));
         }
-        let refs: Vec<&str> = n.iter().map(String::as_str).collect();
+        let refs: Vec<&str> = n.iter().map(|s| &**s).collect();
         add(&mut self.circuit, info, name, &refs, &p).map_err(|e| at(el.span, e.to_string()))?;
+        let id = self.comp_spans.len();
         self.comp_spans.push(el.span);
+        self.record_new_nodes(id, &pos[..k], el.span);
         Ok(())
     }
 }

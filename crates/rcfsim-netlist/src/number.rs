@@ -71,10 +71,48 @@ pub fn parse_number(text: &str) -> Option<f64> {
         return None;
     }
     let value = match scale {
-        Scale::Decade(d) => format!("{mantissa}e{}", exponent + d).parse::<f64>().ok()?,
-        Scale::Mil => format!("{mantissa}e{exponent}").parse::<f64>().ok()? * 25.4e-6,
+        Scale::Decade(d) => decimal(mantissa, exponent + d)?,
+        Scale::Mil => decimal(mantissa, exponent)? * 25.4e-6,
     };
     value.is_finite().then_some(value)
+}
+
+/// `MANTISSAeEXPONENT` read as the nearest `f64`, the text composed on the
+/// stack (numbers are most of a deck's words).
+fn decimal(mantissa: &str, exponent: i64) -> Option<f64> {
+    if exponent == 0 {
+        // The same number: the mantissa alone is valid float syntax.
+        return mantissa.parse().ok();
+    }
+    let mut buf = [0u8; 64];
+    let m = mantissa.as_bytes();
+    // Room for 'e', a sign and the 19 digits of an i64.
+    if m.len() + 21 > buf.len() {
+        return format!("{mantissa}e{exponent}").parse().ok();
+    }
+    buf[..m.len()].copy_from_slice(m);
+    let mut len = m.len();
+    buf[len] = b'e';
+    len += 1;
+    if exponent < 0 {
+        buf[len] = b'-';
+        len += 1;
+    }
+    let mut digits = [0u8; 20];
+    let (mut e, mut k) = (exponent.unsigned_abs(), 0);
+    loop {
+        digits[k] = b'0' + (e % 10) as u8;
+        k += 1;
+        e /= 10;
+        if e == 0 {
+            break;
+        }
+    }
+    for &d in digits[..k].iter().rev() {
+        buf[len] = d;
+        len += 1;
+    }
+    std::str::from_utf8(&buf[..len]).ok()?.parse().ok()
 }
 
 /// True when `text` starts like a number (a digit, or a point then a digit,

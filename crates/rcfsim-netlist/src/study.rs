@@ -137,7 +137,7 @@ fn split_comparison(tokens: &[Token]) -> Option<(Vec<Token>, Comparison, Vec<Tok
 fn word(t: &Token, from: usize, text: &str) -> Token {
     Token {
         kind: TokenKind::Word,
-        text: text.to_string(),
+        text: text.into(),
         span: t.span.shifted(t.text[..from].chars().count()),
     }
 }
@@ -546,7 +546,7 @@ pub(crate) fn elaborate_meas(m: &Meas, scope: &crate::scope::Scope<'_>) -> Resul
             MeasureKind::Rows(Kind::TrigTarg(when(ca)?, when(cb)?), vec![a.clone(), b.clone()])
         }
         MeasKind::Param(v) => match &v.kind {
-            crate::args::ValueKind::Expr(e) => MeasureKind::Param(e.clone()),
+            crate::args::ValueKind::Expr(e) => MeasureKind::Param((**e).clone()),
             crate::args::ValueKind::Number(x) => MeasureKind::Param(crate::expr::Expr::Number(*x)),
             _ => MeasureKind::Param(crate::expr::Expr::Param(v.lower())),
         },

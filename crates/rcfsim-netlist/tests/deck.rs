@@ -17,7 +17,7 @@ fn err(text: &str) -> ParseError {
 }
 
 /// (line, col) of an error.
-fn at(e: &ParseError) -> (usize, usize) {
+fn at(e: &ParseError) -> (u32, u32) {
     let s = e.span().expect("a span");
     (s.line, s.col)
 }
@@ -54,8 +54,8 @@ fn title_comments_and_continuations() {
     let values: Vec<f64> = pulse.values().map(|v| v.as_number().unwrap()).collect();
     assert_eq!(values, [0.0, 1.0, 1e-9, 1e-9, 1e-9, 5e-9, 10e-9]);
     // Tokens keep the position of their own physical line.
-    let last = v1.nodes_and_args.last().unwrap();
-    assert_eq!((last.span.line, last.span.col), (10, 17));
+    let last = pulse.values().last().unwrap();
+    assert_eq!((last.span.line, last.span.col), (10, 14));
     assert_eq!(v1.span.line, 6);
     assert_eq!(element(&deck, "C1").span.line, 11);
 }
@@ -486,7 +486,7 @@ fn element_lines() {
 #[test]
 fn statement_spans() {
     let deck = ok("t\n  R1 a b 1\n.tran 1u 1m\n");
-    let spans: Vec<(usize, usize)> = deck.statements.iter().map(|s| (s.span().line, s.span().col)).collect();
+    let spans: Vec<(u32, u32)> = deck.statements.iter().map(|s| (s.span().line, s.span().col)).collect();
     assert_eq!(spans, [(2, 3), (3, 1)]);
 }
 
