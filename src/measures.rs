@@ -10,16 +10,31 @@ use rcfsim_core::error::SimError;
 use rcfsim_core::measure::Measurement;
 use rcfsim_core::record::{Column, Sink};
 use rcfsim_core::sim::Simulator;
+use rcfsim_netlist::deck::PrintItem;
 use rcfsim_netlist::elaborate::{DeckError, Elaborated};
 use rcfsim_netlist::names::ColumnByName;
+use rcfsim_netlist::signal::{item_name, Signal};
 use rcfsim_netlist::study::MeasureKind;
 use rcfsim_netlist::{Expr, Scope, SourceMap};
 
+/// How a row gives one input of a measure.
+enum Input {
+    /// A hidden column.
+    Column(usize),
+    /// An expression over hidden columns: item `k` of the expression, the
+    /// parameter `names[k]`, is column `columns[k]`.
+    Expr {
+        expr: Expr,
+        columns: Vec<usize>,
+        names: Vec<String>,
+    },
+}
+
 /// What one measure computes.
 enum What {
-    /// Over the rows: the computation and the columns of its items (boxed:
-    /// a measurement's running state is large).
-    Rows(Box<Measurement>, [usize; 2]),
+    /// Over the rows: the computation and its one or two inputs (boxed: a
+    /// measurement's running state is large).
+    Rows(Box<Measurement>, Vec<Input>),
     /// After the run.
     Param(Expr),
 }
@@ -28,6 +43,9 @@ enum What {
 struct Measure {
     name: String,
     what: What,
+    /// The first row at which an input's expression could not be
+    /// evaluated: the measure's error.
+    failed: Option<String>,
 }
 
 /// The measures of a run.
@@ -37,6 +55,9 @@ pub struct Measures {
     /// The columns written to the results (the `.print` ones); the hidden
     /// columns of the measures follow them.
     printed: usize,
+    /// The deck's parameters and every expression item's parameter, which
+    /// each row updates before it evaluates the expressions.
+    scope: Scope<'static>,
 }
 
 /// A measure's result.
@@ -52,31 +73,68 @@ impl Measures {
         columns: &mut Vec<Column>,
     ) -> Result<Measures, Failure> {
         let printed = columns.len();
+        let mut scope = Scope::new();
+        for (n, v) in &el.params {
+            scope.set(n, *v);
+        }
         let mut list = Vec::new();
         for m in &el.measures {
+            let bad = |span, message: String| {
+                Failure::Input(
+                    DeckError::At {
+                        span,
+                        message: format!("in .meas {}: {message}", m.name),
+                    }
+                    .render(map),
+                )
+            };
+            let mut column = |item: &PrintItem| -> Result<usize, Failure> {
+                let c = sim.print_column(&item.text).map_err(|msg| bad(item.span, msg))?;
+                columns.push(c);
+                Ok(columns.len() - 1)
+            };
             let what = match &m.kind {
                 MeasureKind::Param(e) => What::Param(e.clone()),
-                MeasureKind::Rows(kind, items) => {
-                    let mut cols = [0usize; 2];
-                    for (k, item) in items.iter().enumerate() {
-                        let c = sim.print_column(&item.text).map_err(|msg| {
-                            Failure::Input(
-                                DeckError::At {
-                                    span: item.span,
-                                    message: format!("in .meas {}: {msg}", m.name),
+                MeasureKind::Rows(kind, signals) => {
+                    let mut inputs = Vec::with_capacity(signals.len());
+                    for s in signals {
+                        inputs.push(match s {
+                            Signal::Item(item) => Input::Column(column(item)?),
+                            Signal::Expr(e) => {
+                                let mut cols = Vec::with_capacity(e.items.len());
+                                for item in &e.items {
+                                    cols.push(column(item)?);
                                 }
-                                .render(map),
-                            )
-                        })?;
-                        cols[k] = columns.len();
-                        columns.push(c);
+                                // The names private to this expression, so
+                                // that two expressions' items never meet.
+                                let names: Vec<String> =
+                                    (0..cols.len()).map(|k| format!("{}.{k}", list.len())).collect();
+                                let expr = rename(&e.expr, &names);
+                                for n in &names {
+                                    scope.set(n, f64::NAN);
+                                }
+                                for p in expr.params() {
+                                    if !names.iter().any(|n| n == p) {
+                                        Expr::Param(p.to_string())
+                                            .eval(&scope)
+                                            .map_err(|err| bad(e.span, format!("'{}': {err}", e.text)))?;
+                                    }
+                                }
+                                Input::Expr {
+                                    expr,
+                                    columns: cols,
+                                    names,
+                                }
+                            }
+                        });
                     }
-                    What::Rows(Box::new(Measurement::new(*kind)), cols)
+                    What::Rows(Box::new(Measurement::new(*kind)), inputs)
                 }
             };
             list.push(Measure {
                 name: m.name.clone(),
                 what,
+                failed: None,
             });
         }
         if !list.is_empty() && el.analyses.tran.is_none() {
@@ -88,7 +146,7 @@ impl Measures {
                 .render(map),
             ));
         }
-        Ok(Measures { list, printed })
+        Ok(Measures { list, printed, scope })
     }
 
     /// No measures.
@@ -106,9 +164,10 @@ impl Measures {
         }
         let mut out = Vec::with_capacity(self.list.len());
         for m in &self.list {
-            let v = match &m.what {
-                What::Rows(meas, _) => meas.finish().map_err(|e| e.to_string()),
-                What::Param(e) => e.eval(&scope).map_err(|e| e.to_string()),
+            let v = match (&m.what, &m.failed) {
+                (_, Some(e)) => Err(e.clone()),
+                (What::Rows(meas, _), None) => meas.finish().map_err(|e| e.to_string()),
+                (What::Param(e), None) => e.eval(&scope).map_err(|e| e.to_string()),
             };
             if let Ok(x) = v {
                 scope.set(&m.name, x);
@@ -137,9 +196,33 @@ impl Sink for MeasureSink<'_> {
     }
 
     fn row(&mut self, time: f64, values: &[f64]) -> Result<(), SimError> {
+        let scope = &mut self.m.scope;
         for m in &mut self.m.list {
-            if let What::Rows(meas, [a, b]) = &mut m.what {
-                let y = [values[*a], values.get(*b).copied().unwrap_or(f64::NAN)];
+            let What::Rows(meas, inputs) = &mut m.what else {
+                continue;
+            };
+            if m.failed.is_some() {
+                continue;
+            }
+            let mut y = [f64::NAN; 2];
+            for (y, input) in y.iter_mut().zip(inputs.iter()) {
+                *y = match input {
+                    Input::Column(c) => values[*c],
+                    Input::Expr { expr, columns, names } => {
+                        for (n, c) in names.iter().zip(columns) {
+                            scope.update(n, values[*c]);
+                        }
+                        match expr.eval(scope) {
+                            Ok(v) => v,
+                            Err(e) => {
+                                m.failed = Some(format!("at t = {time} s: {e}"));
+                                break;
+                            }
+                        }
+                    }
+                };
+            }
+            if m.failed.is_none() {
                 meas.push(time, &y);
             }
         }
@@ -148,5 +231,22 @@ impl Sink for MeasureSink<'_> {
 
     fn end(&mut self) -> Result<(), SimError> {
         self.inner.end()
+    }
+}
+
+/// `e` with the parameter of each of its items, [`item_name`]`(k)`, renamed
+/// `names[k]`.
+fn rename(e: &Expr, names: &[String]) -> Expr {
+    let r = |x: &Expr| Box::new(rename(x, names));
+    match e {
+        Expr::Param(p) => match (0..names.len()).find(|&k| *p == item_name(k)) {
+            Some(k) => Expr::Param(names[k].clone()),
+            None => e.clone(),
+        },
+        Expr::Number(_) => e.clone(),
+        Expr::Unary(op, x) => Expr::Unary(*op, r(x)),
+        Expr::Binary(op, a, b) => Expr::Binary(*op, r(a), r(b)),
+        Expr::Cond(c, a, b) => Expr::Cond(r(c), r(a), r(b)),
+        Expr::Call(f, args) => Expr::Call(*f, args.iter().map(|a| rename(a, names)).collect()),
     }
 }

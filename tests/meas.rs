@@ -125,3 +125,45 @@ fn measures_end_where_the_run_stops() {
         "{smax} at {stop}"
     );
 }
+
+/// Expressions of items (issue 12, item 3: "expressions see every
+/// `.print`-able name"), in braces, quotes or ngspice's `par('…')`, with
+/// the deck's parameters; each against a closed form or the same measure
+/// of a plain item.
+#[test]
+fn expressions_of_items() {
+    let deck = DECK.replace(
+        ".end\n",
+        ".param k2=3\n\
+.meas tran e_r INTEG {v(in,out)^2/1k}\n\
+.meas tran e_p INTEG r1.p\n\
+.meas tran e_q INTEG 'r1.i * v(in, out)'\n\
+.meas tran p_max MAX par('v(s)*v(s)/1k')\n\
+.meas tran t_eq WHEN {v(out) - 0.5*v(in)}=0\n\
+.meas tran s3 FIND {k2*v(s)} WHEN {v(out)}=0.5\n\
+.meas tran root MIN {sqrt(v(s))}\n.end\n",
+    );
+    let o = run(&deck, &["--format", "json", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = &j["meta"]["measures"];
+    let get = |n: &str| m[n].as_f64().unwrap_or_else(|| panic!("{n}: {m}"));
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    // The resistor's heat while C = 1 µF charges to 1 V: C·V²/2 (the
+    // charge is complete after 40 τ). The trapezoidal rule over the rows
+    // errs by (2h/τ)²/12 ≈ 3e-5, the solver's own trapezoidal steps alike.
+    assert!(rel(get("e_r"), 0.5e-6) < 1e-4, "{}", get("e_r"));
+    // The same heat as the resistor's power quantity and as i·v: rounding.
+    assert!(rel(get("e_p"), get("e_r")) < 1e-9, "{} {}", get("e_p"), get("e_r"));
+    assert!(rel(get("e_q"), get("e_r")) < 1e-9, "{} {}", get("e_q"), get("e_r"));
+    // The sine's peak is a row: (1 V)²/1 kΩ.
+    assert!(rel(get("p_max"), 1e-3) < 1e-12, "{}", get("p_max"));
+    // v(out) − v(in)/2 crosses 0 where v(out) crosses 0.5; FIND of 3·v(s).
+    assert!(rel(get("t_eq"), get("thalf")) < 1e-12);
+    assert!(rel(get("s3"), 3.0 * get("s_when")) < 1e-12);
+    // √v(s) once the sine turns negative, the row after 10 ms: the
+    // measure fails, naming the row, and the others stand.
+    assert!(m["root"].is_null(), "{m}");
+    let why = j["meta"]["measure_errors"]["root"].as_str().unwrap();
+    assert!(why.starts_with("at t = 0.01001") && why.contains("sqrt"), "{why}");
+}

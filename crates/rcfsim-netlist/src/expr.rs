@@ -350,8 +350,21 @@ impl Expr {
                 }
             }
             Expr::Call(f, args) => {
-                let values = args.iter().map(|a| a.eval(scope)).collect::<Result<Vec<_>, _>>()?;
-                let r = f.apply(&values);
+                // The arguments on the stack: a `.meas` expression is
+                // evaluated at every output row.
+                let mut stack = [0.0; 8];
+                let mut heap = Vec::new();
+                let values = if args.len() <= stack.len() {
+                    &mut stack[..args.len()]
+                } else {
+                    heap.resize(args.len(), 0.0);
+                    &mut heap[..]
+                };
+                for (v, a) in values.iter_mut().zip(args) {
+                    *v = a.eval(scope)?;
+                }
+                let values = &*values;
+                let r = f.apply(values);
                 if r.is_finite() {
                     Ok(r)
                 } else {

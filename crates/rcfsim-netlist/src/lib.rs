@@ -150,6 +150,7 @@ pub mod number;
 pub mod parser;
 pub mod scope;
 pub mod short;
+pub mod signal;
 pub mod source;
 pub mod study;
 

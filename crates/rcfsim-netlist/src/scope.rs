@@ -96,6 +96,18 @@ impl<'p> Scope<'p> {
         self.vars.insert(name.to_ascii_lowercase(), value);
     }
 
+    /// Give `name` (lower case, defined at this level) a new value without
+    /// allocating; false when it is not defined here.
+    pub fn update(&mut self, name: &str, value: f64) -> bool {
+        match self.vars.get_mut(name) {
+            Some(v) => {
+                *v = value;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The value of `name` here or in an enclosing scope.
     pub fn get(&self, name: &str) -> Option<f64> {
         let key = if name.bytes().any(|b| b.is_ascii_uppercase()) {

@@ -12,6 +12,7 @@ use crate::deck::PrintItem;
 use crate::elaborate::DeckError;
 use crate::error::ParseError;
 use crate::lexer::{describe, Token, TokenKind};
+pub use crate::signal::Signal;
 use crate::source::Span;
 
 const STOP_USAGE: &str = ".stop when ITEM > VALUE (or <, >=, <=, =; ITEM a .print item, VALUE a number, a \
@@ -234,7 +235,8 @@ pub(crate) fn elaborate_stop(s: &Stop, scope: &crate::scope::Scope<'_>) -> Resul
 
 const MEAS_USAGE: &str = ".meas tran NAME FIND ITEM AT=T | FIND ITEM WHEN ITEM=V [RISE|FALL|CROSS=N|LAST] [TD=T] | \
                           WHEN ITEM=V [...] | MAX|MIN|PP|AVG|RMS|INTEG ITEM [FROM=T] [TO=T] | TRIG ITEM VAL=V [...] \
-                          TARG ITEM VAL=V [...] | PARAM='EXPRESSION'";
+                          TARG ITEM VAL=V [...] | PARAM='EXPRESSION'; ITEM a .print item or an {expression} of \
+                          items";
 
 /// A crossing as written: `ITEM=VALUE` (or `VAL=VALUE` after TRIG/TARG)
 /// and its counting options.
@@ -254,15 +256,15 @@ pub struct Crossing {
 #[derive(Debug, Clone, PartialEq)]
 pub enum MeasKind {
     /// `FIND ITEM AT=T`.
-    FindAt(PrintItem, Value),
+    FindAt(Signal, Value),
     /// `FIND ITEM WHEN ITEM2=V …`.
-    FindWhen(PrintItem, PrintItem, Crossing),
+    FindWhen(Signal, Signal, Crossing),
     /// `WHEN ITEM=V …`.
-    When(PrintItem, Crossing),
+    When(Signal, Crossing),
     /// `MAX|MIN|PP|AVG|RMS|INTEG ITEM [FROM=] [TO=]`.
-    Stat(rcfsim_core::measure::Stat, PrintItem, Option<Value>, Option<Value>),
+    Stat(rcfsim_core::measure::Stat, Signal, Option<Value>, Option<Value>),
     /// `TRIG ITEM VAL=V … TARG ITEM VAL=V …` (boxed: the largest).
-    TrigTarg(Box<(PrintItem, Crossing, PrintItem, Crossing)>),
+    TrigTarg(Box<(Signal, Crossing, Signal, Crossing)>),
     /// `PARAM='EXPRESSION'` of parameters and earlier measures.
     Param(Value),
 }
@@ -314,9 +316,27 @@ impl<'a> Cursor<'a> {
     }
 
     /// A `.print` item: a word, or `name(args)`.
-    fn item(&mut self) -> Result<PrintItem, ParseError> {
+    fn item(&mut self) -> Result<Signal, ParseError> {
+        // `{expr}`, `'expr'`, ngspice's `par('expr')`.
+        let t = &self.tokens[self.at.min(self.tokens.len())..];
+        match t {
+            [e, ..] if e.kind == TokenKind::Expr => {
+                self.at += 1;
+                return Ok(Signal::Expr(Box::new(crate::signal::parse(e)?)));
+            }
+            [p, open, e, close, ..]
+                if p.is("par")
+                    && open.kind == TokenKind::LParen
+                    && e.kind == TokenKind::Expr
+                    && close.kind == TokenKind::RParen =>
+            {
+                self.at += 4;
+                return Ok(Signal::Expr(Box::new(crate::signal::parse(e)?)));
+            }
+            _ => {}
+        }
         let Some(first) = self.peek().filter(|t| t.kind == TokenKind::Word) else {
-            return Err(self.error("a .print item (v(node), i(name), name.quantity)"));
+            return Err(self.error("a .print item (v(node), i(name), name.quantity) or an {expression} of items"));
         };
         let start = self.at;
         self.at += 1;
@@ -327,10 +347,10 @@ impl<'a> Cursor<'a> {
             };
             self.at += close + 1;
         }
-        Ok(PrintItem {
+        Ok(Signal::Item(PrintItem {
             text: self.tokens[start..self.at].iter().map(|t| t.source_text()).collect(),
             span: first.span,
-        })
+        }))
     }
 
     /// `=` then a value.
@@ -477,8 +497,8 @@ pub(crate) fn meas(head: &Token, rest: &[Token], end: Span) -> Result<Meas, Pars
 /// What an elaborated measure needs.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MeasureKind {
-    /// A computation over the output rows of these items (one or two).
-    Rows(rcfsim_core::measure::Kind, Vec<PrintItem>),
+    /// A computation over the output rows of these signals (one or two).
+    Rows(rcfsim_core::measure::Kind, Vec<Signal>),
     /// An expression of parameters and earlier measures, after the run.
     Param(crate::expr::Expr),
 }
