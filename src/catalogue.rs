@@ -173,3 +173,48 @@ pub fn markdown(registry: &Registry) -> String {
     }
     s
 }
+
+/// The catalogue as data (Python's `rcfsim.components()`): a list of
+/// types, each with its group, letter, usage, terminals, parameters and
+/// quantities, as `rcfsim components NAME` shows them.
+pub fn data(registry: &Registry) -> serde_json::Value {
+    use serde_json::json;
+    let mut out = Vec::new();
+    for (group, entries) in registry.sections() {
+        for e in entries {
+            let i = e.descriptor;
+            let default = |d: ParamDefault| match d {
+                ParamDefault::Value(v) => json!(v),
+                ParamDefault::Required => json!("required"),
+                ParamDefault::Unset => serde_json::Value::Null,
+            };
+            out.push(json!({
+                "type": i.type_name,
+                "group": group,
+                "letter": i.letter.map(|l| l.to_string()),
+                "doc": i.doc,
+                "usage": usage(i),
+                "terminals": i.terminals.iter().map(|t| json!({
+                    "name": t.name,
+                    "domain": t.domain.name(),
+                    "across_unit": t.domain.across_unit(),
+                    "through_unit": t.domain.through_unit(),
+                    "condition": t.condition,
+                })).collect::<Vec<_>>(),
+                "parameters": i.params.iter().map(|p| json!({
+                    "name": p.name,
+                    "unit": p.unit,
+                    "default": default(p.default),
+                    "aliases": p.aliases,
+                    "doc": p.doc,
+                })).collect::<Vec<_>>(),
+                "quantities": i.quantities.iter().map(|q| json!({
+                    "name": q.name,
+                    "unit": q.unit,
+                    "doc": q.doc,
+                })).collect::<Vec<_>>(),
+            }));
+        }
+    }
+    serde_json::Value::Array(out)
+}

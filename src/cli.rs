@@ -183,6 +183,7 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                 steps: step_params,
                 quiet,
                 energy,
+                text: None,
             };
             match crate::run::run(&deck, out.as_ref(), format, &ov, registry) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -209,7 +210,7 @@ pub fn run_args(registry: &Registry, args: impl IntoIterator<Item = impl Into<Os
                         let hint = rcfsim_core::suggest::suggest(&n, registry.type_names())
                             .map(|s| format!("; did you mean '{s}'?"))
                             .unwrap_or_default();
-                        return fail(Failure::Input(format!(
+                        return fail(Failure::input(format!(
                             "unknown component '{n}'{hint} (see `rcfsim components`)"
                         )));
                     }

@@ -14,6 +14,7 @@ pub use rcfsim_netlist::names::ColumnByName;
 pub mod catalogue;
 pub mod cli;
 pub mod measures;
+pub mod memory;
 pub mod output;
 pub mod run;
 pub mod sweep;

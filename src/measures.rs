@@ -80,12 +80,12 @@ impl Measures {
         let mut list = Vec::new();
         for m in &el.measures {
             let bad = |span, message: String| {
-                Failure::Input(
+                Failure::deck(
                     DeckError::At {
                         span,
                         message: format!("in .meas {}: {message}", m.name),
-                    }
-                    .render(map),
+                    },
+                    map,
                 )
             };
             let mut column = |item: &PrintItem| -> Result<usize, Failure> {
@@ -138,12 +138,12 @@ impl Measures {
             });
         }
         if !list.is_empty() && el.analyses.tran.is_none() {
-            return Err(Failure::Input(
+            return Err(Failure::deck(
                 DeckError::At {
                     span: el.measures[0].span,
                     message: ".meas tran needs a transient: expected a .tran line".into(),
-                }
-                .render(map),
+                },
+                map,
             ));
         }
         Ok(Measures { list, printed, scope })

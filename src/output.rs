@@ -303,3 +303,10 @@ impl<W: Write> MetaSink for JsonSink<W> {
         self
     }
 }
+
+/// Discards rows and meta (a sweep's case without a file).
+impl MetaSink for rcfsim_core::record::NullSink {
+    fn as_sink(&mut self) -> &mut dyn Sink {
+        self
+    }
+}

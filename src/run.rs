@@ -16,16 +16,96 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// Why a command failed, with its exit code.
+/// Why a command failed, with its exit code. Each keeps its message as the
+/// command line prints it and, for the library and Python, its parts.
 #[derive(Debug)]
 pub enum Failure {
     /// Bad input (exit 2).
-    Input(String),
+    Input(Box<InputFailure>),
     /// The simulation failed (exit 1).
-    Simulation(String),
+    Simulation(Box<SimFailure>),
+}
+
+/// Bad input: the message, and where in which file when it is at a place.
+#[derive(Debug, Clone)]
+pub struct InputFailure {
+    /// As printed: `FILE:LINE:COL: what`, the line and a caret.
+    pub message: String,
+    /// The place, when there is one.
+    pub place: Option<Place>,
+}
+
+/// A place in a deck and what is wrong there.
+#[derive(Debug, Clone)]
+pub struct Place {
+    /// The file (as given, or as an include resolved it).
+    pub file: PathBuf,
+    /// Line, from 1.
+    pub line: u32,
+    /// Column, from 1, in characters.
+    pub column: u32,
+    /// What is wrong, without the place.
+    pub what: String,
+}
+
+/// A failed simulation: the message, the time and the component or
+/// unknown it names (from the [`SimError`], when it came from one).
+#[derive(Debug, Clone)]
+pub struct SimFailure {
+    /// As printed.
+    pub message: String,
+    /// The simulation time.
+    pub time: Option<f64>,
+    /// The component to blame.
+    pub component: Option<String>,
+    /// The node or branch unknown.
+    pub unknown: Option<String>,
 }
 
 impl Failure {
+    /// Bad input with no place in a file (a command-line option, a
+    /// missing file).
+    pub fn input(message: impl Into<String>) -> Failure {
+        Failure::Input(Box::new(InputFailure {
+            message: message.into(),
+            place: None,
+        }))
+    }
+
+    /// Bad input at a place of the deck.
+    pub fn deck(e: DeckError, map: &SourceMap) -> Failure {
+        let place = e.span().map(|s| Place {
+            file: map.path(s.file).map(Path::to_path_buf).unwrap_or_default(),
+            line: s.line,
+            column: s.col,
+            what: e.message(),
+        });
+        Failure::Input(Box::new(InputFailure {
+            message: e.render(map),
+            place,
+        }))
+    }
+
+    /// A failed simulation with only a message (a summary of cases).
+    pub fn simulation(message: impl Into<String>) -> Failure {
+        Failure::Simulation(Box::new(SimFailure {
+            message: message.into(),
+            time: None,
+            component: None,
+            unknown: None,
+        }))
+    }
+
+    /// The simulator's error.
+    pub fn sim(e: &SimError) -> Failure {
+        Failure::Simulation(Box::new(SimFailure {
+            message: e.to_string(),
+            time: e.time(),
+            component: e.component().map(str::to_string),
+            unknown: e.unknown().map(str::to_string),
+        }))
+    }
+
     /// The process exit code.
     pub fn code(&self) -> u8 {
         match self {
@@ -33,10 +113,12 @@ impl Failure {
             Failure::Simulation(_) => 1,
         }
     }
+
     /// The message (without the `error:` prefix).
     pub fn message(&self) -> &str {
         match self {
-            Failure::Input(m) | Failure::Simulation(m) => m,
+            Failure::Input(f) => &f.message,
+            Failure::Simulation(f) => &f.message,
         }
     }
 }
@@ -64,15 +146,23 @@ pub struct Overrides {
     pub quiet: bool,
     /// `--energy`: keep the energy ledger and report it.
     pub energy: bool,
+    /// The deck's text when it is held in memory (the library's and
+    /// Python's `run(text)`): the deck's path then only names it in
+    /// messages and is the base of its relative includes and data files.
+    pub text: Option<std::sync::Arc<str>>,
 }
 
-fn load(deck: &Path, params: &[ParamOverride], registry: &Registry) -> Result<(Elaborated, SourceMap), Failure> {
+fn load(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<(Elaborated, SourceMap), Failure> {
     let mut map = SourceMap::new();
-    if !deck.exists() {
-        return Err(Failure::Input(format!("{}: no such file", deck.display())));
+    let el = match &ov.text {
+        Some(text) => rcfsim_netlist::parse_str(deck, &**text, &mut map)
+            .map_err(DeckError::from)
+            .and_then(|d| elaborate::elaborate_with(&d, &map, registry, &ov.params)),
+        None if !deck.exists() => return Err(Failure::input(format!("{}: no such file", deck.display()))),
+        None => elaborate::load_with(deck, &mut map, registry, &ov.params),
     }
-    let el = elaborate::load_with(deck, &mut map, registry, params).map_err(|e| Failure::Input(e.render(&map)))?;
-    el.check().map_err(|e| Failure::Input(e.render(&map)))?;
+    .map_err(|e| Failure::deck(e, &map))?;
+    el.check().map_err(|e| Failure::deck(e, &map))?;
     Ok((el, map))
 }
 
@@ -92,7 +182,7 @@ pub struct Prepared {
 
 /// Parse, elaborate, check and build a deck.
 pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepared, Failure> {
-    let (mut el, map) = load(deck, &ov.params, registry)?;
+    let (mut el, map) = load(deck, ov, registry)?;
     if !ov.quiet {
         for w in &el.warnings {
             eprintln!("warning: {}: {w}", deck.display());
@@ -115,12 +205,12 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
             t.max_step = Some(m);
         }
         let bad = |message: String| {
-            Failure::Input(
+            Failure::deck(
                 DeckError::At {
                     span: *span,
                     message: format!("{message} (after the command-line overrides)"),
-                }
-                .render(&map),
+                },
+                &map,
             )
         };
         for (what, v) in [("--step", ov.step), ("--stop", ov.stop), ("--tmax", ov.tmax)] {
@@ -142,7 +232,7 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
             elaborate::check_step_count(t).map_err(bad)?;
         }
     } else if ov.step.is_some() || ov.stop.is_some() || ov.tmax.is_some() {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "{}: --step/--stop/--tmax given, but the deck has no .tran analysis",
             deck.display()
         )));
@@ -150,15 +240,15 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
     let circuit = std::mem::take(&mut el.circuit);
     let mut sim = circuit
         .build(el.options.clone())
-        .map_err(|e| Failure::Input(el.locate(e).render(&map)))?;
+        .map_err(|e| Failure::deck(el.locate(e), &map))?;
     for (node, v, span) in &el.ics {
         let u = sim.node(node).ok_or_else(|| {
-            Failure::Input(
+            Failure::deck(
                 DeckError::At {
                     span: *span,
                     message: format!("unknown node '{node}' in .ic"),
-                }
-                .render(&map),
+                },
+                &map,
             )
         })?;
         sim.set_ic(u, *v);
@@ -169,12 +259,12 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
         let mut cols = Vec::new();
         for p in &el.prints {
             let mut c = sim.print_column(&p.text).map_err(|m| {
-                Failure::Input(
+                Failure::deck(
                     DeckError::At {
                         span: p.span,
                         message: format!("in .print: {m}"),
-                    }
-                    .render(&map),
+                    },
+                    &map,
                 )
             })?;
             c.name = p.column_name();
@@ -188,7 +278,7 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
     sim.set_stop_conditions(stops);
     if let Some((t, span)) = &el.analyses.tran {
         let long = elaborate::step_count(&sim, t)
-            .map_err(|message| Failure::Input(DeckError::At { span: *span, message }.render(&map)))?;
+            .map_err(|message| Failure::deck(DeckError::At { span: *span, message }, &map))?;
         if !ov.quiet {
             let size = output_size_warning(t.step, t.start, t.stop, columns.len() + 1);
             for w in long.iter().chain(size.iter()) {
@@ -209,23 +299,23 @@ pub fn prepare(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Prepa
 /// (an unknown item is bad input at its place).
 fn stop_conditions(el: &Elaborated, sim: &Simulator, map: &SourceMap) -> Result<Vec<StopWhen>, Failure> {
     if let (Some(s), None) = (el.stops.first(), &el.analyses.tran) {
-        return Err(Failure::Input(
+        return Err(Failure::deck(
             DeckError::At {
                 span: s.span,
                 message: ".stop needs a transient: expected a .tran line".into(),
-            }
-            .render(map),
+            },
+            map,
         ));
     }
     let side = |o: &StopOperand| match o {
         StopOperand::Value(v) => Ok(Side::Value(*v)),
         StopOperand::Item(item) => sim.print_column(&item.text).map(Side::Column).map_err(|m| {
-            Failure::Input(
+            Failure::deck(
                 DeckError::At {
                     span: item.span,
                     message: format!("in .stop: {m}"),
-                }
-                .render(map),
+                },
+                map,
             )
         }),
     };
@@ -272,7 +362,12 @@ pub fn check(deck: &Path, params: &[ParamOverride], registry: &Registry) -> Resu
         params: params.to_vec(),
         ..Overrides::default()
     };
-    let p = prepare(deck, &ov, registry)?;
+    check_with(deck, &ov, registry)
+}
+
+/// [`check`] with every override (a deck held in memory among them).
+pub fn check_with(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<String, Failure> {
+    let p = prepare(deck, ov, registry)?;
     let s = p.sim.summary();
     let mut out = format!("{}: {}\n", deck.display(), p.deck.title);
     out += "nodes:";
@@ -394,53 +489,67 @@ pub fn run_prepared(
     meta: &[(&str, serde_json::Value)],
 ) -> Result<Outcome, Failure> {
     let target = Target::open(out.map(|p| p.as_path())).map_err(|e| {
-        Failure::Input(format!(
+        Failure::input(format!(
             "{}: cannot write: {e}",
             out.map_or("-".into(), |p| p.display().to_string())
         ))
     })?;
-    let mut measures = Vec::new();
-    let result = {
+    let outcome = {
         let writer = target
             .writer()
-            .map_err(|e| Failure::Input(format!("cannot write results: {e}")))?;
+            .map_err(|e| Failure::input(format!("cannot write results: {e}")))?;
         let mut sink = output::sink(format, writer);
-        sink.set_meta("title", serde_json::json!(p.deck.title));
-        sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
-        for (k, v) in meta {
-            sink.set_meta(k, v.clone());
-        }
-        let r = simulate(&mut p, &mut *sink, quiet);
-        if r.is_ok() && !p.measures.is_empty() {
-            measures = p.measures.finish(&p.deck.params);
-            let (ok, failed) = measures_json(&measures);
-            sink.set_meta("measures", ok);
-            if let Some(f) = failed {
-                sink.set_meta("measure_errors", f);
-            }
-        }
-        // What the components noted, and the simulator's ringing watch, also
-        // when the run failed (a table left, a load derated: often the
-        // failure's cause), before the error.
-        let mut warnings: Vec<String> = p.sim.warnings().iter().map(ToString::to_string).collect();
-        warnings.extend(p.sim.ringing_warning());
-        if !quiet {
-            for w in &warnings {
-                eprintln!("warning: {}: {w}", deck.display());
-            }
-        }
-        if let Ok(stats) = &r {
-            for (k, v) in stats {
-                sink.set_meta(k, v.clone());
-            }
-            sink.set_meta("warnings", serde_json::json!(warnings));
-        }
-        r.and_then(|_| sink.end().map_err(|e| Failure::Simulation(e.to_string())))
+        run_into(&mut p, deck, &mut *sink, quiet, meta)?
     };
-    result?;
     target
         .commit()
-        .map_err(|e| Failure::Input(format!("cannot write results: {e}")))?;
+        .map_err(|e| Failure::input(format!("cannot write results: {e}")))?;
+    Ok(outcome)
+}
+
+/// Run a prepared deck into `sink` (a file's writer, or
+/// [`crate::memory::Recorded`]): the simulation, then the measures, the
+/// warnings and the run's statistics as meta entries, `meta` first.
+/// Warnings also go to standard error unless `quiet`.
+pub fn run_into(
+    p: &mut Prepared,
+    deck: &Path,
+    sink: &mut dyn output::MetaSink,
+    quiet: bool,
+    meta: &[(&str, serde_json::Value)],
+) -> Result<Outcome, Failure> {
+    let mut measures = Vec::new();
+    sink.set_meta("title", serde_json::json!(p.deck.title));
+    sink.set_meta("deck", serde_json::json!(deck.display().to_string()));
+    for (k, v) in meta {
+        sink.set_meta(k, v.clone());
+    }
+    let r = simulate(p, sink, quiet);
+    if r.is_ok() && !p.measures.is_empty() {
+        measures = p.measures.finish(&p.deck.params);
+        let (ok, failed) = measures_json(&measures);
+        sink.set_meta("measures", ok);
+        if let Some(f) = failed {
+            sink.set_meta("measure_errors", f);
+        }
+    }
+    // What the components noted, and the simulator's ringing watch, also
+    // when the run failed (a table left, a load derated: often the
+    // failure's cause), before the error.
+    let mut warnings: Vec<String> = p.sim.warnings().iter().map(ToString::to_string).collect();
+    warnings.extend(p.sim.ringing_warning());
+    if !quiet {
+        for w in &warnings {
+            eprintln!("warning: {}: {w}", deck.display());
+        }
+    }
+    if let Ok(stats) = &r {
+        for (k, v) in stats {
+            sink.set_meta(k, v.clone());
+        }
+        sink.set_meta("warnings", serde_json::json!(warnings));
+    }
+    r.and_then(|_| sink.end().map_err(|e| Failure::sim(&e)))?;
     Ok(Outcome {
         measures,
         stopped: p.sim.stats().stopped.clone(),
@@ -486,7 +595,7 @@ fn measures_json(values: &[(String, crate::measures::Value)]) -> (serde_json::Va
 }
 
 fn simulate(p: &mut Prepared, sink: &mut dyn output::MetaSink, quiet: bool) -> Result<Meta, Failure> {
-    let sim_err = |e: SimError| Failure::Simulation(e.to_string());
+    let sim_err = |e: SimError| Failure::sim(&e);
     if let Some((spec, _)) = p.deck.analyses.tran.clone() {
         let show = !quiet && std::io::stderr().is_terminal();
         let mut measuring = p.measures.sink(sink.as_sink());

@@ -12,10 +12,10 @@
 //! no waveforms are written and the table goes to standard output.
 
 use crate::output::{Format, Target};
-use crate::run::{prepare, run_prepared, Failure, Outcome, Overrides};
+use crate::run::{prepare, run_into, run_prepared, Failure, Outcome, Overrides};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use rcfsim_core::record::{write_csv_field, write_f64};
+use rcfsim_core::record::{write_csv_field, write_f64, NullSink};
 use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::{Elaborated, ParamOverride};
 use rcfsim_netlist::study::{cases, StepSpec, MAX_CASES, MAX_STEP_LEVELS};
@@ -24,9 +24,11 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 /// One case's row of the results table.
-struct Row {
-    values: Vec<(String, f64)>,
-    result: Result<Outcome, Failure>,
+pub struct Row {
+    /// The stepped parameters' values, in the steps' order.
+    pub values: Vec<(String, f64)>,
+    /// How the case ended.
+    pub result: Result<Outcome, Failure>,
 }
 
 /// Run every case of `steps` (the deck's `.step` lines, elaborated on its
@@ -41,67 +43,9 @@ pub fn sweep(
     registry: &Registry,
     steps: &[StepSpec],
 ) -> Result<(), Failure> {
-    if let Some(p) = ov
-        .params
-        .iter()
-        .find(|p| steps.iter().any(|s| s.name.eq_ignore_ascii_case(&p.name)))
-    {
-        return Err(Failure::Input(format!(
-            "-p {}: the parameter is stepped by the deck's .step; expected one or the other",
-            p.name
-        )));
-    }
-    let all = cases(steps);
+    check_overrides(ov, steps)?;
     let to_file = out.filter(|o| o.as_os_str() != "-");
-    let width = all.len().to_string().len();
-    let jobs = ov
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| Failure::Input(format!("--jobs {jobs}: cannot start the threads: {e}")))?;
-    let bar = (!ov.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(all.len() as u64);
-        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} cases, {elapsed} ({eta} left)") {
-            b.set_style(style);
-        }
-        b
-    });
-    // Each case in a worker, its own elaboration, simulator and files; the
-    // rows come back in case order whatever the threads did.
-    let run_case = |k: usize, values: &Vec<(String, f64)>| {
-        let case = k + 1;
-        let mut case_ov = ov.clone();
-        case_ov.params.extend(values.iter().map(|(n, v)| ParamOverride {
-            name: n.clone(),
-            expr: Expr::Number(*v),
-        }));
-        let path = to_file.map_or_else(null_device, |o| case_path(o, case, width));
-        let meta = [
-            ("case", serde_json::json!(case)),
-            (
-                "step",
-                serde_json::Value::Object(values.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect()),
-            ),
-        ];
-        let result =
-            prepare(deck, &case_ov, registry).and_then(|p| run_prepared(p, deck, Some(&path), format, ov.quiet, &meta));
-        if let (Err(e), false) = (&result, ov.quiet) {
-            eprintln!("error: case {case} ({}): {}", describe(values), e.message());
-        }
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-        Row {
-            values: values.clone(),
-            result,
-        }
-    };
-    let rows: Vec<Row> = pool.install(|| all.par_iter().enumerate().map(|(k, v)| run_case(k, v)).collect());
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let rows = run_cases(deck, ov, registry, steps, to_file, format)?;
     let table = match (&ov.results, to_file) {
         (Some(r), _) => Some(r.clone()),
         (None, Some(o)) => Some(results_path(o, format)),
@@ -123,10 +67,94 @@ pub fn sweep(
     );
     // The exit code of the worst: bad input (2) over a failed simulation (1).
     if rows.iter().any(|r| matches!(r.result, Err(Failure::Input(_)))) {
-        Err(Failure::Input(message))
+        Err(Failure::input(message))
     } else {
-        Err(Failure::Simulation(message))
+        Err(Failure::simulation(message))
     }
+}
+
+/// A parameter given by `-p` must not be stepped too.
+pub fn check_overrides(ov: &Overrides, steps: &[StepSpec]) -> Result<(), Failure> {
+    match ov
+        .params
+        .iter()
+        .find(|p| steps.iter().any(|s| s.name.eq_ignore_ascii_case(&p.name)))
+    {
+        Some(p) => Err(Failure::input(format!(
+            "-p {}: the parameter is stepped by the deck's .step; expected one or the other",
+            p.name
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Run every case of `steps` on `ov.jobs` threads (default every core), in
+/// any order, and give their rows in case order; case `k`'s waveforms go to
+/// `OUT.caseK.EXT` in `format` when `to_file` is given, else nowhere. A
+/// failed case is its row's error, not the function's (that is only a
+/// pool that cannot start).
+pub fn run_cases(
+    deck: &Path,
+    ov: &Overrides,
+    registry: &Registry,
+    steps: &[StepSpec],
+    to_file: Option<&PathBuf>,
+    format: Format,
+) -> Result<Vec<Row>, Failure> {
+    let all = cases(steps);
+    let width = all.len().to_string().len();
+    let jobs = ov
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| Failure::input(format!("--jobs {jobs}: cannot start the threads: {e}")))?;
+    let bar = (!ov.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::new(all.len() as u64);
+        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} cases, {elapsed} ({eta} left)") {
+            b.set_style(style);
+        }
+        b
+    });
+    // Each case in a worker, its own elaboration, simulator and files; the
+    // rows come back in case order whatever the threads did.
+    let run_case = |k: usize, values: &Vec<(String, f64)>| {
+        let case = k + 1;
+        let mut case_ov = ov.clone();
+        case_ov.params.extend(values.iter().map(|(n, v)| ParamOverride {
+            name: n.clone(),
+            expr: Expr::Number(*v),
+        }));
+        let meta = [
+            ("case", serde_json::json!(case)),
+            (
+                "step",
+                serde_json::Value::Object(values.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect()),
+            ),
+        ];
+        // Without files, the rows go nowhere (not to a null device, which
+        // some machines have as a plain file).
+        let result = prepare(deck, &case_ov, registry).and_then(|mut p| match to_file {
+            Some(o) => run_prepared(p, deck, Some(&case_path(o, case, width)), format, ov.quiet, &meta),
+            None => run_into(&mut p, deck, &mut NullSink, ov.quiet, &meta),
+        });
+        if let (Err(e), false) = (&result, ov.quiet) {
+            eprintln!("error: case {case} ({}): {}", describe(values), e.message());
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        Row {
+            values: values.clone(),
+            result,
+        }
+    };
+    let rows: Vec<Row> = pool.install(|| all.par_iter().enumerate().map(|(k, v)| run_case(k, v)).collect());
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(rows)
 }
 
 /// The deck's `.step`s, then the command line's `--step-param`s (nested
@@ -135,7 +163,7 @@ pub fn sweep(
 pub fn all_steps(el: &Elaborated, extra: &[(String, Vec<f64>)]) -> Result<Vec<StepSpec>, Failure> {
     let mut steps = el.steps.clone();
     for (name, values) in extra {
-        let bad = |m: String| Err(Failure::Input(format!("--step-param {name}: {m}")));
+        let bad = |m: String| Err(Failure::input(format!("--step-param {name}: {m}")));
         if !el.params.iter().any(|(n, _)| n.eq_ignore_ascii_case(name)) {
             return bad(format!("the deck has no top-level .param '{name}'"));
         }
@@ -156,15 +184,11 @@ pub fn all_steps(el: &Elaborated, extra: &[(String, Vec<f64>)]) -> Result<Vec<St
     }
     let total: usize = steps.iter().map(|s| s.values.len()).product();
     if total > MAX_CASES {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "the steps make {total} cases: expected at most {MAX_CASES}"
         )));
     }
     Ok(steps)
-}
-
-fn null_device() -> PathBuf {
-    PathBuf::from(if cfg!(windows) { "NUL" } else { "/dev/null" })
 }
 
 /// `name=value, …`
@@ -217,8 +241,8 @@ fn measure_names(rows: &[Row]) -> Vec<String> {
 /// (`ok`, `stopped` or `failed`), the time a `.stop` ended it, the
 /// measures, and the error of a failed case.
 fn write_table(path: Option<&Path>, format: Format, steps: &[StepSpec], rows: &[Row]) -> Result<(), Failure> {
-    let target = Target::open(path).map_err(|e| Failure::Input(format!("results table: cannot write: {e}")))?;
-    let io = |e: std::io::Error| Failure::Input(format!("cannot write the results table: {e}"));
+    let target = Target::open(path).map_err(|e| Failure::input(format!("results table: cannot write: {e}")))?;
+    let io = |e: std::io::Error| Failure::input(format!("cannot write the results table: {e}"));
     {
         let mut w = target.writer().map_err(io)?;
         match format {
@@ -282,6 +306,13 @@ fn write_csv(w: &mut impl Write, steps: &[StepSpec], rows: &[Row]) -> std::io::R
 }
 
 fn write_json(w: &mut impl Write, steps: &[StepSpec], rows: &[Row]) -> std::io::Result<()> {
+    serde_json::to_writer(&mut *w, &table(steps, rows))?;
+    w.write_all(b"\n")
+}
+
+/// The results table as its JSON document (`--format json`): the
+/// parameters' and the measures' names, and a row per case.
+pub fn table(steps: &[StepSpec], rows: &[Row]) -> serde_json::Value {
     let names = measure_names(rows);
     let list: Vec<serde_json::Value> = rows
         .iter()
@@ -311,11 +342,9 @@ fn write_json(w: &mut impl Write, steps: &[StepSpec], rows: &[Row]) -> std::io::
             serde_json::Value::Object(m)
         })
         .collect();
-    let doc = serde_json::json!({
+    serde_json::json!({
         "parameters": steps.iter().map(|s| s.name.clone()).collect::<Vec<_>>(),
         "measures": names,
         "cases": list,
-    });
-    serde_json::to_writer(&mut *w, &doc)?;
-    w.write_all(b"\n")
+    })
 }

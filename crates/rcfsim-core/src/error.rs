@@ -213,6 +213,8 @@ pub enum SimError {
         step: f64,
         /// What cut them short (`component 'x' is chattering: its events`).
         culprit: String,
+        /// The component to blame, when one is.
+        component: Option<String>,
     },
     /// A component reported a failure while loading.
     #[error("component '{component}' at t = {time:e} s: {message}")]
@@ -230,6 +232,41 @@ pub enum SimError {
     /// Bad analysis settings.
     #[error("bad analysis settings: {0}")]
     Settings(String),
+}
+
+impl SimError {
+    /// The simulation time it happened at, when there is one.
+    pub fn time(&self) -> Option<f64> {
+        use SimError::*;
+        match self {
+            Singular { time, .. }
+            | NonFinite { time, .. }
+            | NewtonFailed { time, .. }
+            | StepTooSmall { time, .. }
+            | NoProgress { time, .. }
+            | Component { time, .. } => Some(*time),
+            OperatingPoint { .. } | Output(_) | Settings(_) => None,
+        }
+    }
+
+    /// The component it names, when it names one.
+    pub fn component(&self) -> Option<&str> {
+        match self {
+            SimError::NewtonFailed { component, .. } | SimError::NoProgress { component, .. } => component.as_deref(),
+            SimError::Component { component, .. } => Some(component),
+            _ => None,
+        }
+    }
+
+    /// The node or branch unknown it names, when it names one.
+    pub fn unknown(&self) -> Option<&str> {
+        match self {
+            SimError::Singular { unknown, .. }
+            | SimError::NonFinite { unknown, .. }
+            | SimError::NewtonFailed { unknown, .. } => Some(unknown),
+            _ => None,
+        }
+    }
 }
 
 /// Error a component returns from its `load`.

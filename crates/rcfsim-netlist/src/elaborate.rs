@@ -72,6 +72,24 @@ fn at(span: Span, message: impl Into<String>) -> DeckError {
 }
 
 impl DeckError {
+    /// Where it is, when it is at a place.
+    pub fn span(&self) -> Option<Span> {
+        match self {
+            DeckError::Parse(e) => e.span(),
+            DeckError::At { span, .. } => Some(*span),
+            DeckError::Plain(_) => None,
+        }
+    }
+
+    /// What is wrong, without the place.
+    pub fn message(&self) -> String {
+        match self {
+            DeckError::Parse(e) => e.to_string(),
+            DeckError::At { message, .. } => message.clone(),
+            DeckError::Plain(m) => m.clone(),
+        }
+    }
+
     /// `FILE:LINE:COL: message`, then the line quoted with a caret.
     pub fn render(&self, map: &SourceMap) -> String {
         match self {

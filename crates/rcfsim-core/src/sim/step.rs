@@ -555,6 +555,10 @@ impl Simulator {
     /// time.
     fn no_progress(&self, b: Blame, h_nom: f64) -> SimError {
         let comp = |c: usize| format!("component '{}'", self.comps.get(c).name());
+        let component = match b {
+            Blame::Event(c) | Blame::Newton(_, Some(c)) => Some(self.comps.get(c).name().to_string()),
+            Blame::Newton(_, None) => None,
+        };
         let culprit = match b {
             Blame::Event(c) => format!("{} is chattering: its events", comp(c)),
             Blame::Newton(u, c) => {
@@ -572,6 +576,7 @@ impl Simulator {
             fraction: STALL_FRACTION,
             step: h_nom,
             culprit,
+            component,
         }
     }
 }
