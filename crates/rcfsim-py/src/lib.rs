@@ -145,7 +145,9 @@ fn run<'py>(
 /// nested inside them, as `--step-param`) on `jobs` threads: the results
 /// table as the JSON text `--format json` writes.
 #[pyfunction]
-#[pyo3(signature = (path, text=None, params=Vec::new(), grid=Vec::new(), jobs=None, step=None, stop=None, tmax=None, method=None))]
+#[pyo3(signature = (
+    path, text=None, params=Vec::new(), grid=Vec::new(), jobs=None, step=None, stop=None, tmax=None, method=None
+))]
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
