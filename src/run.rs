@@ -365,6 +365,21 @@ pub fn check(deck: &Path, params: &[ParamOverride], registry: &Registry) -> Resu
     check_with(deck, &ov, registry)
 }
 
+/// The files a deck reads: the deck (unless it is held in memory), its
+/// `.include`s and its data files, each once, as resolved (relative to the
+/// current directory when the deck's path is relative).
+pub fn files(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<Vec<PathBuf>, Failure> {
+    let (el, map) = load(deck, ov, registry)?;
+    let mut out: Vec<PathBuf> = Vec::new();
+    let read = map.files().map(|f| f.path.clone()).skip(usize::from(ov.text.is_some()));
+    for p in read.chain(el.data_files) {
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
 /// [`check`] with every override (a deck held in memory among them).
 pub fn check_with(deck: &Path, ov: &Overrides, registry: &Registry) -> Result<String, Failure> {
     let p = prepare(deck, ov, registry)?;

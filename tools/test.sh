@@ -18,7 +18,7 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy polars pandas pytest
+"$venv/bin/python" -m pip install --quiet "maturin>=1.5,<2" numpy polars pandas pytest psutil "dask[distributed]" ray
 rm -rf target/wheels
 "$venv/bin/maturin" build --release --quiet -m crates/rcfsim-py/Cargo.toml -o target/wheels
 "$venv/bin/python" -m pip install --quiet --force-reinstall --no-deps target/wheels/rcfsim-*.whl

@@ -140,6 +140,10 @@ pub struct Elaborated {
     pub measures: Vec<crate::study::MeasSpec>,
     /// The top-level parameters' values (overrides applied), by name.
     pub params: Vec<(String, f64)>,
+    /// Every data file the deck names (tables, PWL files), as resolved
+    /// from the line naming it, each once: with the source map's files,
+    /// what a deck needs to run elsewhere (`rcfsim.distributed`).
+    pub data_files: Vec<std::path::PathBuf>,
     /// `.step param …` lines, in order (the first varies slowest).
     pub steps: Vec<crate::study::StepSpec>,
     /// `.ic V(node)=value`.
@@ -328,6 +332,7 @@ pub fn elaborate_with(
         subckts: HashMap::new(),
         flat: HashMap::new(),
         instances: 0,
+        data_files: Default::default(),
     };
     index_subckts(&deck.statements, &mut e.subckts);
     // Analyses first: SPICE's waveform defaults depend on TSTEP and TSTOP.
@@ -507,6 +512,7 @@ pub fn elaborate_with(
         comp_spans: e.comp_spans,
         node_spans: e.node_spans,
         warnings: e.warnings,
+        data_files: e.data_files.into_inner().into_iter().collect(),
     })
 }
 
@@ -885,6 +891,8 @@ struct Elab<'d> {
     /// [`MAX_ELEMENTS`] as an element does (a tree of empty subcircuits
     /// costs a node and a frame per instance).
     instances: usize,
+    /// Every data file named, as resolved.
+    data_files: std::cell::RefCell<std::collections::BTreeSet<std::path::PathBuf>>,
 }
 
 /// How node names map inside a subcircuit instance.
@@ -1605,15 +1613,18 @@ impl<'d> Elab<'d> {
     /// A data file named on line `span`, relative to that line's file.
     fn data_path(&self, name: &str, span: Span) -> std::path::PathBuf {
         let p = Path::new(name);
-        if p.is_absolute() {
-            return p.to_path_buf();
-        }
-        let dir = self
-            .map
-            .path(span.file)
-            .and_then(Path::parent)
-            .unwrap_or(Path::new("."));
-        dir.join(p)
+        let path = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            let dir = self
+                .map
+                .path(span.file)
+                .and_then(Path::parent)
+                .unwrap_or(Path::new("."));
+            dir.join(p)
+        };
+        self.data_files.borrow_mut().insert(path.clone());
+        path
     }
 
     /// `PWL(file="cycle.csv" [x=time_column y=value_column])`.

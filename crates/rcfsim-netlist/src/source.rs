@@ -114,6 +114,11 @@ impl SourceMap {
         self.files.get(id.index())
     }
 
+    /// Every file, in the order they were added (the deck first).
+    pub fn files(&self) -> impl Iterator<Item = &SourceFile> {
+        self.files.iter()
+    }
+
     /// Path of file `id`.
     pub fn path(&self, id: FileId) -> Option<&Path> {
         self.get(id).map(|f| f.path.as_path())

@@ -17,6 +17,7 @@ use rcfsim::run::{Failure, Overrides};
 use rcfsim_core::integrate::Method;
 use rcfsim_lib::Registry;
 use rcfsim_netlist::elaborate::ParamOverride;
+use rcfsim_netlist::study::StepSpec;
 use std::path::PathBuf;
 
 create_exception!(_rcfsim, RcfsimError, PyException, "A failure of rcfsim.");
@@ -141,6 +142,13 @@ fn run<'py>(
     (rec.names, data, rows, meta).into_pyobject(py)
 }
 
+fn nothing_to_sweep(path: &std::path::Path) -> Failure {
+    Failure::input(format!(
+        "{}: nothing to sweep: the deck has no .step and the grid is empty",
+        path.display()
+    ))
+}
+
 /// Run the cases of the deck's `.step`s and of `grid` (`[(name, values)]`,
 /// nested inside them, as `--step-param`) on `jobs` threads: the results
 /// table as the JSON text `--format json` writes.
@@ -170,12 +178,71 @@ fn sweep(
         let steps = rcfsim::sweep::all_steps(&p.deck, &ov.steps)?;
         drop(p);
         if steps.is_empty() {
-            return Err(Failure::input(format!(
-                "{}: nothing to sweep: the deck has no .step and the grid is empty",
-                path.display()
-            )));
+            return Err(nothing_to_sweep(&path));
         }
         rcfsim::sweep::check_overrides(&ov, &steps)?;
+        let rows = rcfsim::sweep::run_cases(&path, &ov, &registry, &steps, None, Format::Csv)?;
+        Ok(rcfsim::sweep::table(&steps, &rows).to_string())
+    });
+    result.map_err(|f| to_py(py, f))
+}
+
+/// The cases of a sweep, in case order: the deck's `.step`s with `grid`
+/// nested inside them, each case its `(name, value)` pairs.
+#[pyfunction]
+#[pyo3(signature = (path, text=None, params=Vec::new(), grid=Vec::new()))]
+fn plan(
+    py: Python<'_>,
+    path: PathBuf,
+    text: Option<String>,
+    params: Vec<(String, String)>,
+    grid: Vec<(String, Vec<f64>)>,
+) -> PyResult<Vec<Vec<(String, f64)>>> {
+    let mut ov = overrides(text, params, None, None, None, None, false)?;
+    ov.steps = grid;
+    let result = py.detach(|| -> Result<_, Failure> {
+        let p = rcfsim::run::prepare(&path, &ov, &Registry::builtin())?;
+        let steps = rcfsim::sweep::all_steps(&p.deck, &ov.steps)?;
+        if steps.is_empty() {
+            return Err(nothing_to_sweep(&path));
+        }
+        rcfsim::sweep::check_overrides(&ov, &steps)?;
+        Ok(rcfsim_netlist::study::cases(&steps))
+    });
+    result.map_err(|f| to_py(py, f))
+}
+
+/// One case of a sweep, its parameters `values`: the results table of that
+/// case alone as JSON text (its row as the whole sweep's, but for `case`).
+#[pyfunction]
+#[pyo3(signature = (
+    path, text=None, params=Vec::new(), values=Vec::new(), step=None, stop=None, tmax=None, method=None
+))]
+#[allow(clippy::too_many_arguments)]
+fn case(
+    py: Python<'_>,
+    path: PathBuf,
+    text: Option<String>,
+    params: Vec<(String, String)>,
+    values: Vec<(String, f64)>,
+    step: Option<f64>,
+    stop: Option<f64>,
+    tmax: Option<f64>,
+    method: Option<String>,
+) -> PyResult<String> {
+    let mut ov = overrides(text, params, step, stop, tmax, method, false)?;
+    ov.jobs = Some(1);
+    let result = py.detach(|| -> Result<String, Failure> {
+        let registry = Registry::builtin();
+        let span = rcfsim::run::prepare(&path, &ov, &registry)?.deck.title_span;
+        let steps: Vec<StepSpec> = values
+            .into_iter()
+            .map(|(name, v)| StepSpec {
+                name: name.to_ascii_lowercase(),
+                values: vec![v],
+                span,
+            })
+            .collect();
         let rows = rcfsim::sweep::run_cases(&path, &ov, &registry, &steps, None, Format::Csv)?;
         Ok(rcfsim::sweep::table(&steps, &rows).to_string())
     });
@@ -188,6 +255,15 @@ fn sweep(
 fn check(py: Python<'_>, path: PathBuf, text: Option<String>, params: Vec<(String, String)>) -> PyResult<String> {
     let ov = overrides(text, params, None, None, None, None, false)?;
     py.detach(|| rcfsim::run::check_with(&path, &ov, &Registry::builtin()))
+        .map_err(|f| to_py(py, f))
+}
+
+/// The files a deck reads (the deck, its includes, its data files).
+#[pyfunction]
+#[pyo3(signature = (path, text=None, params=Vec::new()))]
+fn files(py: Python<'_>, path: PathBuf, text: Option<String>, params: Vec<(String, String)>) -> PyResult<Vec<PathBuf>> {
+    let ov = overrides(text, params, None, None, None, None, false)?;
+    py.detach(|| rcfsim::run::files(&path, &ov, &Registry::builtin()))
         .map_err(|f| to_py(py, f))
 }
 
@@ -204,6 +280,9 @@ fn _rcfsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(components, m)?)?;
+    m.add_function(wrap_pyfunction!(files, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(case, m)?)?;
     m.add("RcfsimError", py.get_type::<RcfsimError>())?;
     m.add("DeckError", py.get_type::<DeckError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;

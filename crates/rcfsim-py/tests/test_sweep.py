@@ -86,3 +86,20 @@ def test_runs_release_the_interpreter(root):
         if best >= 1.3:
             break
     assert best >= 1.3, f"2 × one case / two threads = {best:.2f}"
+
+
+def test_a_long_sweep_holds_no_waveforms(root):
+    """A sweep keeps no case's waveforms: over 100 cases of the bus the
+    resident memory stays within one case's waveforms (12,001 rows × 21
+    columns × 8 bytes = 2.0 MB at --stop 120) of what it was after the
+    first 20 (measured: 42–43.3 MB throughout, docs/performance.md); a
+    leak of each case's rows would add 160 MB."""
+    psutil = pytest.importorskip("psutil")
+    me = psutil.Process()
+    grid = {"np": [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}
+    rss = []
+    for k in range(10):
+        rcfsim.sweep(root / BUS, grid=grid, stop=120, frame=None, params={"k_soc": 250e3 * (k + 1)})
+        rss.append(me.memory_info().rss)
+    one_case = 12_001 * 21 * 8
+    assert max(rss[2:]) - rss[1] < one_case, [round(r / 1e6, 2) for r in rss]

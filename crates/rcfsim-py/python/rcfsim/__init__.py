@@ -32,6 +32,7 @@ __all__ = [
     "DeckError",
     "SimulationError",
     "RcfsimWarning",
+    "distributed",
 ]
 __version__ = _rcfsim.__version__
 
@@ -239,3 +240,6 @@ def _frame(rows: List[Dict[str, Any]], frame: Optional[str]):
     if frame == "auto":
         return rows
     raise ValueError(f"frame={frame!r}: expected 'auto', 'polars', 'pandas' or None")
+
+
+from . import distributed  # noqa: E402  (imports neither Dask nor Ray)
