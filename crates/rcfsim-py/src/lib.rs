@@ -118,6 +118,7 @@ fn run<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let ov = overrides(text, params, step, stop, tmax, method, energy)?;
     let result = py.detach(|| -> Result<Recorded, Failure> {
+        let start = std::time::Instant::now();
         let registry = Registry::builtin();
         let mut p = rcfsim::run::prepare(&path, &ov, &registry)?;
         if !p.deck.steps.is_empty() {
@@ -128,6 +129,9 @@ fn run<'py>(
         }
         let mut rec = Recorded::default();
         rcfsim::run::run_into(&mut p, &path, &mut rec, true, &[])?;
+        // The wall time of the call (elaboration included): Python's meta
+        // only, so that the command line's JSON stays reproducible.
+        rec.meta.insert("wall_time_s".into(), serde_json::json!(start.elapsed().as_secs_f64()));
         Ok(rec)
     });
     let rec = result.map_err(|f| to_py(py, f))?;

@@ -46,6 +46,9 @@ def test_measures_and_meta_are_the_json_meta(root, cli):
     assert r.measures == meta["measures"]
     for key in ["accepted_steps", "rejected_steps", "newton_iterations", "factorizations", "method", "warnings"]:
         assert r.meta[key] == meta[key], key
+    # The call's wall time, Python's only (the command line's JSON stays
+    # reproducible): positive, and under a minute for a 0.5 s run.
+    assert "wall_time_s" not in meta and 0 < r.meta["wall_time_s"] < 60
     # km/L from the measures against the distance and fuel columns' ends
     # (both cumulative): the measure is MAX, the bus rolls back 2.7 mm at
     # stops, so 1e-6 relative.

@@ -30,6 +30,17 @@ def test_sweep_is_the_command_lines_results_table(root, cli, tmp_path):
     assert row["km_per_l"] == single.measures["km_per_l"] and row["status"] == "ok"
 
 
+def test_a_deck_with_step_lines_is_the_command_lines_table(root, cli, tmp_path):
+    # The flagship's 27-case study (.step lines in the deck), cut to 60 s.
+    deck = "netlists/bus/study_battery_ems_generator.cir"
+    results = tmp_path / "r.json"
+    code, _, err = cli("run", deck, "--stop", "60", "--format", "json", "--results", results, "--quiet")
+    assert code == 0, err
+    expected = json.loads(results.read_text())
+    assert len(expected["cases"]) >= 27
+    assert rcfsim.sweep_table(root / deck, stop=60) == expected
+
+
 def test_jobs_do_not_change_the_table(root):
     grid = {"np": [3, 4, 5]}
     one = rcfsim.sweep_table(root / BUS, grid=grid, stop=60, jobs=1)
