@@ -131,7 +131,8 @@ fn run<'py>(
         rcfsim::run::run_into(&mut p, &path, &mut rec, true, &[])?;
         // The wall time of the call (elaboration included): Python's meta
         // only, so that the command line's JSON stays reproducible.
-        rec.meta.insert("wall_time_s".into(), serde_json::json!(start.elapsed().as_secs_f64()));
+        rec.meta
+            .insert("wall_time_s".into(), serde_json::json!(start.elapsed().as_secs_f64()));
         Ok(rec)
     });
     let rec = result.map_err(|f| to_py(py, f))?;
