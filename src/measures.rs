@@ -105,11 +105,11 @@ impl Measures {
                                 for item in &e.items {
                                     cols.push(column(item)?);
                                 }
-                                // The names private to this expression, so
-                                // that two expressions' items never meet.
-                                let names: Vec<String> =
-                                    (0..cols.len()).map(|k| format!("{}.{k}", list.len())).collect();
-                                let expr = rename(&e.expr, &names);
+                                // Expressions share the item names: a row
+                                // sets an expression's items just before it
+                                // evaluates that expression.
+                                let names: Vec<String> = (0..cols.len()).map(item_name).collect();
+                                let expr = e.expr.clone();
                                 for n in &names {
                                     scope.set(n, f64::NAN);
                                 }
@@ -231,22 +231,5 @@ impl Sink for MeasureSink<'_> {
 
     fn end(&mut self) -> Result<(), SimError> {
         self.inner.end()
-    }
-}
-
-/// `e` with the parameter of each of its items, [`item_name`]`(k)`, renamed
-/// `names[k]`.
-fn rename(e: &Expr, names: &[String]) -> Expr {
-    let r = |x: &Expr| Box::new(rename(x, names));
-    match e {
-        Expr::Param(p) => match (0..names.len()).find(|&k| *p == item_name(k)) {
-            Some(k) => Expr::Param(names[k].clone()),
-            None => e.clone(),
-        },
-        Expr::Number(_) => e.clone(),
-        Expr::Unary(op, x) => Expr::Unary(*op, r(x)),
-        Expr::Binary(op, a, b) => Expr::Binary(*op, r(a), r(b)),
-        Expr::Cond(c, a, b) => Expr::Cond(r(c), r(a), r(b)),
-        Expr::Call(f, args) => Expr::Call(*f, args.iter().map(|a| rename(a, names)).collect()),
     }
 }

@@ -505,6 +505,32 @@ const OPS: &[&str] = &[
     "**", "==", "!=", "<=", ">=", "&&", "||", "+", "-", "*", "/", "^", "(", ")", ",", "?", ":", "<", ">", "!",
 ];
 
+/// True when a number starts at `chars[i]` (a digit, or a point before one).
+pub(crate) fn starts_number(chars: &[char], i: usize) -> bool {
+    chars.get(i).is_some_and(char::is_ascii_digit)
+        || (chars.get(i) == Some(&'.') && chars.get(i + 1).is_some_and(char::is_ascii_digit))
+}
+
+/// The end of the number starting at `start`: it runs over digits, points,
+/// an exponent with its sign and letters (suffix and unit); `parse_number`
+/// judges the whole run.
+pub(crate) fn number_end(chars: &[char], start: usize) -> usize {
+    let is_word = |c: char| c.is_alphanumeric() || c == '_';
+    let mut i = start;
+    while let Some(&d) = chars.get(i) {
+        let exponent_sign = matches!(d, '+' | '-')
+            && matches!(chars.get(i.wrapping_sub(1)), Some('e' | 'E'))
+            && chars.get(i + 1).is_some_and(char::is_ascii_digit)
+            && chars[start..i - 1].iter().all(|c| c.is_ascii_digit() || *c == '.');
+        if is_word(d) || d == '.' || exponent_sign {
+            i += 1;
+        } else {
+            break;
+        }
+    }
+    i
+}
+
 fn lex(text: &str) -> Result<Vec<(Tok, usize)>, ExprError> {
     let chars: Vec<char> = text.chars().collect();
     let mut out = Vec::new();
@@ -516,20 +542,8 @@ fn lex(text: &str) -> Result<Vec<(Tok, usize)>, ExprError> {
             i += 1;
             continue;
         }
-        if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit)) {
-            // A number runs over digits, points, an exponent with its sign and
-            // letters (suffix and unit); `parse_number` judges the whole run.
-            while let Some(&d) = chars.get(i) {
-                let exponent_sign = matches!(d, '+' | '-')
-                    && matches!(chars.get(i.wrapping_sub(1)), Some('e' | 'E'))
-                    && chars.get(i + 1).is_some_and(char::is_ascii_digit)
-                    && chars[start..i - 1].iter().all(|c| c.is_ascii_digit() || *c == '.');
-                if is_word(d) || d == '.' || exponent_sign {
-                    i += 1;
-                } else {
-                    break;
-                }
-            }
+        if starts_number(&chars, i) {
+            i = number_end(&chars, i);
             let word: String = chars[start..i].iter().collect();
             let value = parse_number(&word).ok_or_else(|| ExprError {
                 offset: start,

@@ -68,16 +68,9 @@ pub(crate) fn parse(t: &Token) -> Result<SignalExpr, ParseError> {
     let mut i = 0;
     while let Some(&c) = chars.get(i) {
         let start = i;
-        if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit)) {
+        if crate::expr::starts_number(&chars, i) {
             // A number as the expression lexer reads it (`2.5e-3`, `10k`).
-            while let Some(&d) = chars.get(i) {
-                let exponent_sign = matches!(d, '+' | '-') && matches!(chars.get(i.wrapping_sub(1)), Some('e' | 'E'));
-                if is_word(d) || d == '.' || exponent_sign {
-                    i += 1;
-                } else {
-                    break;
-                }
-            }
+            i = crate::expr::number_end(&chars, i);
             out.extend(&chars[start..i]);
             continue;
         }
