@@ -11,6 +11,7 @@ mod interrupted_run_leaves_no_partial_file;
 mod long_runs_are_announced;
 mod netlist_names;
 mod non_finite_solution_is_an_error;
+mod rate_limiter_starts_on_its_limit_under_uic;
 mod reused_factorisation_history;
 mod runs_are_bit_identical;
 mod thermal_sources_outside_energy_ledger;

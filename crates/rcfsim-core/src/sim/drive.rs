@@ -137,7 +137,13 @@ impl Simulator {
         let coeffs = Coeffs::new(Method::BackwardEuler, 1, h, h);
         let saved = self.sol.x.clone();
         let stats = self.stats.clone();
-        if self.solve(&Point::step(coeffs, h, 0.0, self.opts.itl_tran)).is_err() {
+        let point = Point::step(coeffs, h, 0.0, self.opts.itl_tran);
+        if self.solve(&point).is_err() {
+            self.sol.x.copy_from_slice(&saved);
+        } else if self.settle(Mode::InitUic) && self.solve(&point).is_err() {
+            // The discrete states settle on the consistent start (a rate
+            // limiter whose input starts far from its output starts on its
+            // limit), and the start is solved again in them.
             self.sol.x.copy_from_slice(&saved);
         }
         // The states of the trial step are not the initial ones.

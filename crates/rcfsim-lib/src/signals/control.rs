@@ -627,10 +627,11 @@ impl RateLimiter {
         a.switch(&mut self.region, next);
     }
     fn settle_region(&mut self, w: &RateLimiterWiring, v: &View<'_>) -> bool {
-        if v.mode() != Mode::Tran {
+        if v.mode() == Mode::Dc {
             // At the operating point y = u: inside the limits.
             return false;
         }
+        // In a transient, or on the consistent UIC start (`Mode::InitUic`).
         let next = self.region_of(self.rate(w, v, false));
         switch_state(&mut self.region, next)
     }
