@@ -23,7 +23,7 @@ const TERMS: [TerminalDecl; 8] = [
     TerminalDecl::new("iq", Domain::Signal),
     TerminalDecl::conditional("heat", Domain::Thermal, "heat"),
 ];
-static PARAMS: [ParamSpec; 11] = [
+static PARAMS: [ParamSpec; 20] = [
     ParamSpec::new("rs", "Ohm", ParamDefault::Required, "stator resistance per phase")
         .constraint(Constraint::NonNegative),
     ParamSpec::new("ld", "H", ParamDefault::Required, "d-axis inductance").constraint(Constraint::Positive),
@@ -50,8 +50,57 @@ static PARAMS: [ParamSpec; 11] = [
     .constraint(Constraint::Positive),
     ParamSpec::new("wic", "rad/s", ParamDefault::Unset, "initial shaft speed (with UIC)"),
     ParamSpec::flag("heat", "1: the heat port is present (losses flow out of it)"),
+    ParamSpec::new(
+        "vce0",
+        "V",
+        ParamDefault::Value(0.0),
+        "inverter IGBT threshold voltage (conduction loss; 0 with the other loss parameters: a lossless inverter)",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new("rce", "Ohm", ParamDefault::Value(0.0), "inverter IGBT slope resistance")
+        .constraint(Constraint::NonNegative),
+    ParamSpec::new("vf0", "V", ParamDefault::Value(0.0), "inverter diode threshold voltage")
+        .constraint(Constraint::NonNegative),
+    ParamSpec::new("rf", "Ohm", ParamDefault::Value(0.0), "inverter diode slope resistance")
+        .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "fsw",
+        "Hz",
+        ParamDefault::Value(0.0),
+        "inverter switching frequency (0: no switching loss)",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "e_sw",
+        "J",
+        ParamDefault::Value(0.0),
+        "IGBT turn-on + turn-off energy at (v_sw_ref, i_sw_ref), scaled linearly with current and bus voltage",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "e_rr",
+        "J",
+        ParamDefault::Value(0.0),
+        "diode reverse-recovery energy at (v_sw_ref, i_sw_ref), scaled linearly",
+    )
+    .constraint(Constraint::NonNegative),
+    ParamSpec::new(
+        "v_sw_ref",
+        "V",
+        ParamDefault::Value(600.0),
+        "bus voltage of the data sheet's switching-energy test point",
+    )
+    .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "i_sw_ref",
+        "A",
+        ParamDefault::Value(600.0),
+        "current of the switching-energy test point; the losses' peak current is smoothed as \
+         √(id² + iq² + ε²) − ε with ε = 1e-3·i_sw_ref",
+    )
+    .constraint(Constraint::Positive),
 ];
-const QUANTITIES: [QuantityDecl; 9] = [
+const QUANTITIES: [QuantityDecl; 12] = [
     QuantityDecl::new("id", "A", "d-axis current (amplitude-invariant)"),
     QuantityDecl::new("iq", "A", "q-axis current"),
     QuantityDecl::new("w", "rad/s", "shaft speed (mechanical)"),
@@ -66,13 +115,24 @@ const QUANTITIES: [QuantityDecl; 9] = [
         "d-axis voltage applied (the command within the inverter's limit)",
     ),
     QuantityDecl::new("vq", "V", "q-axis voltage applied"),
-    QuantityDecl::new("p_dc", "W", "power drawn from the DC bus = 1.5·(vd·id + vq·iq)"),
+    QuantityDecl::new(
+        "p_dc",
+        "W",
+        "power drawn from the DC bus = 1.5·(vd·id + vq·iq) + p_inv",
+    ),
     QuantityDecl::new(
         "p_mech",
         "W",
         "mechanical power out at the shaft, (torque − B·ω − J·dω/dt)·ω",
     ),
-    QuantityDecl::new("losses", "W", "1.5·Rs·(id² + iq²) + B·ω²"),
+    QuantityDecl::new("losses", "W", "1.5·Rs·(id² + iq²) + B·ω² + p_inv"),
+    QuantityDecl::new(
+        "p_cond",
+        "W",
+        "inverter conduction loss (six IGBTs, six diodes; sine PWM)",
+    ),
+    QuantityDecl::new("p_sw", "W", "inverter switching loss"),
+    QuantityDecl::new("p_inv", "W", "inverter loss p_cond + p_sw"),
 ];
 
 /// Permanent-magnet synchronous machine in the rotor's dq frame
@@ -83,16 +143,38 @@ const QUANTITIES: [QuantityDecl; 9] = [
 /// vq = Rs·iq + Lq·diq/dt + ωe·(Ld·id + ψ)
 /// τe = 1.5·pp·(ψ·iq + (Ld − Lq)·id·iq)
 /// τ_shaft = J·dω/dt + B·ω − τe                (torque into the shaft terminal)
-/// i_dc = 1.5·(vd·id + vq·iq) / v_dc           (into p: the inverter is lossless)
+/// i_dc = (1.5·(vd·id + vq·iq) + p_inv) / v_dc (into p)
 /// ```
+///
+/// The inverter's losses `p_inv = p_cond + p_sw` are the averaged losses of
+/// a two-level three-phase IGBT bridge (six IGBTs, six antiparallel
+/// diodes) under sine PWM (Graovac & Pürschel, Infineon 2009; Semikron
+/// Application Manual 2015), with the phase peak current `Î = |i_dq|`,
+/// the modulation index `m = 2·|v_dq|/v_dc` and the power factor
+/// `cosφ = v·i/(|v|·|i|)`, where `m·cosφ·Î = k = 2·(vd·id + vq·iq)/v_dc`:
+///
+/// ```text
+/// P_T  = vce0·(Î/(2π) + k/8) + rce·(Î²/8 + Î·k/(3π))          one IGBT
+/// P_D  = vf0 ·(Î/(2π) − k/8) + rf ·(Î²/8 − Î·k/(3π))          one diode
+/// P_sw = fsw·(e_sw + e_rr)·(Î/π)/i_sw_ref·(v_dc/v_sw_ref)     one IGBT and its diode
+/// p_cond = 6·(P_T + P_D)      p_sw = 6·P_sw
+/// ```
+///
+/// `Î` where it appears to the first power is smoothed to
+/// `Î_s = √(id² + iq² + ε²) − ε`, `ε = 1e-3·i_sw_ref` (`0 ≤ Î − Î_s ≤ ε`),
+/// so that the losses have no cone at zero current for Newton to cycle
+/// on; `Î²` and `k` are exact. Below `v_min` the inverter is evaluated at
+/// `v_min`, as the DC current is. The defaults (all loss parameters 0)
+/// are the lossless inverter.
 ///
 /// The dq voltages come from the signal inputs `vd`, `vq` (a current
 /// controller built from the signal blocks, or constants); with `vlimit=1`
 /// a command beyond the linear modulation range `|v| ≤ v_dc/√3` is scaled
 /// back onto it. The currents are reported on the signal outputs `id`,
 /// `iq` for such a controller. Energy: `0.75·(Ld·id² + Lq·iq²) + ½·J·ω²`
-/// stored, `1.5·Rs·(id² + iq²) + B·ω²` dissipated. With `heat=1` the
-/// conditional heat port `heat` takes the losses.
+/// stored, `1.5·Rs·(id² + iq²) + B·ω² + p_inv` dissipated. With `heat=1`
+/// the conditional heat port `heat` takes the losses (the inverter's
+/// included).
 #[derive(Debug, Clone)]
 pub struct Pmsm {
     name: String,
@@ -107,8 +189,97 @@ pub struct Pmsm {
     v_min: f64,
     wic: Option<f64>,
     /// The conditional heat port is present: the copper and friction
-    /// losses flow out of it.
+    /// losses (and the inverter's) flow out of it.
     heat: bool,
+    inv: InverterLosses,
+}
+
+/// The averaged inverter's device and switching parameters (all 0: the
+/// lossless inverter).
+#[derive(Debug, Clone, Copy)]
+struct InverterLosses {
+    vce0: f64,
+    rce: f64,
+    vf0: f64,
+    rf: f64,
+    fsw: f64,
+    e_sw: f64,
+    e_rr: f64,
+    v_sw_ref: f64,
+    i_sw_ref: f64,
+}
+
+impl InverterLosses {
+    const LOSSLESS: Self = InverterLosses {
+        vce0: 0.0,
+        rce: 0.0,
+        vf0: 0.0,
+        rf: 0.0,
+        fsw: 0.0,
+        e_sw: 0.0,
+        e_rr: 0.0,
+        v_sw_ref: 600.0,
+        i_sw_ref: 600.0,
+    };
+    /// Any loss at all (otherwise the inverter's path is today's lossless
+    /// one, operation for operation).
+    fn any(&self) -> bool {
+        self.vce0 != 0.0
+            || self.rce != 0.0
+            || self.vf0 != 0.0
+            || self.rf != 0.0
+            || self.fsw * (self.e_sw + self.e_rr) != 0.0
+    }
+    /// The smoothing of the peak current, `ε = 1e-3·i_sw_ref`.
+    fn eps(&self) -> f64 {
+        1e-3 * self.i_sw_ref
+    }
+    /// `(p_cond, p_sw)` and their partials over `(id, iq, vd, vq, vc)` at
+    /// the applied voltages `(vd, vq)` on the (clamped) bus `vc`.
+    fn eval(&self, id: f64, iq: f64, vd: f64, vq: f64, vc: f64) -> InverterEval {
+        use std::f64::consts::PI;
+        let i2 = id * id + iq * iq;
+        let eps = self.eps();
+        let root = (i2 + eps * eps).sqrt();
+        let is = root - eps;
+        let dis = [id / root, iq / root];
+        // k = m·cosφ·Î = 2·(v·i)/v_dc.
+        let k = 2.0 * (vd * id + vq * iq) / vc;
+        let dk = [2.0 * vd / vc, 2.0 * vq / vc, 2.0 * id / vc, 2.0 * iq / vc, -k / vc];
+        let (v0s, v0d) = (self.vce0 + self.vf0, self.vce0 - self.vf0);
+        let (rs, rd) = (self.rce + self.rf, self.rce - self.rf);
+        let cond = 6.0 * (v0s * is / (2.0 * PI) + v0d * k / 8.0 + rs * i2 / 8.0 + rd * is * k / (3.0 * PI));
+        let mut d_cond = [0.0; 5];
+        for (c, d) in d_cond.iter_mut().enumerate() {
+            let (dis_c, di2_c) = if c < 2 { (dis[c], 2.0 * [id, iq][c]) } else { (0.0, 0.0) };
+            *d = 6.0
+                * (v0s * dis_c / (2.0 * PI)
+                    + v0d * dk[c] / 8.0
+                    + rs * di2_c / 8.0
+                    + rd * (dis_c * k + is * dk[c]) / (3.0 * PI));
+        }
+        let c_sw = 6.0 * self.fsw * (self.e_sw + self.e_rr) / (PI * self.i_sw_ref * self.v_sw_ref);
+        let sw = c_sw * is * vc;
+        let d_sw = [c_sw * dis[0] * vc, c_sw * dis[1] * vc, 0.0, 0.0, c_sw * is];
+        InverterEval { cond, sw, d_cond, d_sw }
+    }
+}
+
+/// The inverter's losses and their partials over `(id, iq, vd, vq, vc)`.
+struct InverterEval {
+    cond: f64,
+    sw: f64,
+    d_cond: [f64; 5],
+    d_sw: [f64; 5],
+}
+
+/// The heat port: over `[id, iq, ω]` for the lossless inverter, over
+/// `[p, n, vd*, vq*, id, iq, ω]` with the inverter's losses (which depend
+/// on the bus and the commands as well).
+#[derive(Debug, Clone, Copy)]
+enum Heat {
+    Machine(HeatPort<3>),
+    WithInverter(HeatPort<7>),
 }
 
 /// The wiring of a [`Pmsm`].
@@ -133,7 +304,7 @@ pub struct PmsmWiring {
     flux_d: StateId,
     flux_q: StateId,
     momentum: StateId,
-    heat: Option<HeatPort<3>>,
+    heat: Option<Heat>,
 }
 
 /// Applied dq voltages and their partial derivatives with respect to
@@ -148,7 +319,8 @@ impl FromParams for Pmsm {
         type_name: "pmsm",
         letter: None,
         doc: "PMSM dq model (Rs, Ld, Lq, ψ, pole pairs, J, B) fed by an averaged inverter that balances DC-side \
-              power; dq voltage commands in, dq currents out",
+              power, with optional averaged IGBT/diode conduction and switching losses (sine PWM; peak current \
+              smoothed by ε = 1e-3·i_sw_ref); dq voltage commands in, dq currents out",
         terminals: &TERMS,
         internals: &[
             InternalDecl::new("id", Nature::through(Domain::Electrical)),
@@ -171,6 +343,16 @@ impl FromParams for Pmsm {
         m.vlimit = p.get("vlimit") != 0.0;
         m.v_min = p.get("v_min");
         m.wic = p.opt("wic");
+        let m = m
+            .with_igbt(p.get("vce0"), p.get("rce"))?
+            .with_diode(p.get("vf0"), p.get("rf"))?
+            .with_switching(
+                p.get("fsw"),
+                p.get("e_sw"),
+                p.get("e_rr"),
+                p.get("v_sw_ref"),
+                p.get("i_sw_ref"),
+            )?;
         Ok(m.with_heat_port(p.flag("heat")))
     }
 }
@@ -194,7 +376,50 @@ impl Pmsm {
             v_min: 1.0,
             wic: None,
             heat: false,
+            inv: InverterLosses::LOSSLESS,
         })
+    }
+
+    /// The inverter's IGBTs: threshold voltage `vce0` (V) and slope
+    /// resistance `rce` (Ω).
+    pub fn with_igbt(mut self, vce0: f64, rce: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        self.inv.vce0 = check_param(params, &self.name, "vce0", vce0)?;
+        self.inv.rce = check_param(params, &self.name, "rce", rce)?;
+        Ok(self)
+    }
+
+    /// The inverter's diodes: threshold voltage `vf0` (V) and slope
+    /// resistance `rf` (Ω).
+    pub fn with_diode(mut self, vf0: f64, rf: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        self.inv.vf0 = check_param(params, &self.name, "vf0", vf0)?;
+        self.inv.rf = check_param(params, &self.name, "rf", rf)?;
+        Ok(self)
+    }
+
+    /// The inverter's switching: frequency `fsw` (Hz), the IGBT's turn-on
+    /// plus turn-off energy `e_sw` and the diode's reverse-recovery energy
+    /// `e_rr` (J) at the test point (`v_ref` V, `i_ref` A).
+    pub fn with_switching(mut self, fsw: f64, e_sw: f64, e_rr: f64, v_ref: f64, i_ref: f64) -> Result<Self, BuildError> {
+        let params = Self::DESCRIPTOR.params;
+        self.inv.fsw = check_param(params, &self.name, "fsw", fsw)?;
+        self.inv.e_sw = check_param(params, &self.name, "e_sw", e_sw)?;
+        self.inv.e_rr = check_param(params, &self.name, "e_rr", e_rr)?;
+        self.inv.v_sw_ref = check_param(params, &self.name, "v_sw_ref", v_ref)?;
+        self.inv.i_sw_ref = check_param(params, &self.name, "i_sw_ref", i_ref)?;
+        Ok(self)
+    }
+
+    /// The inverter's `(p_cond, p_sw)` at the values of a view.
+    fn inverter_losses(&self, vals: [f64; 6]) -> (f64, f64) {
+        if !self.inv.any() {
+            return (0.0, 0.0);
+        }
+        let [vdc, cd, cq, id, iq, _] = vals;
+        let a = self.applied(cd, cq, vdc);
+        let e = self.inv.eval(id, iq, a.v[0], a.v[1], vdc.max(self.v_min));
+        (e.cond, e.sw)
     }
 
     /// With the heat port: the eighth terminal `heat` (`heat=1`).
@@ -296,7 +521,11 @@ impl Component for Pmsm {
         let flux_d = s.linear_state("d-axis flux", 1e-12, &[(id, self.ld)]);
         let flux_q = s.linear_state("q-axis flux", 1e-12, &[(iq, self.lq)]);
         let momentum = s.linear_state("angular momentum", 1e-9, &[(shaft, self.j)]);
-        let heat = HeatPort::setup(s, [id, iq, shaft]);
+        let heat = if self.inv.any() {
+            HeatPort::setup(s, [p, n, vd_cmd, vq_cmd, id, iq, shaft]).map(Heat::WithInverter)
+        } else {
+            HeatPort::setup(s, [id, iq, shaft]).map(Heat::Machine)
+        };
         Ok(PmsmWiring {
             p,
             n,
@@ -357,6 +586,31 @@ impl Component for Pmsm {
             jac[0][0] -= p_ac / (vc * vc);
             jac[0][1] += p_ac / (vc * vc);
         }
+        // The inverter's losses, drawn from the bus as well: i += p_inv/v_c,
+        // with p_inv's partials over the columns through (id, iq, vd, vq, vc).
+        let mut inv = None;
+        if self.inv.any() {
+            let e = self.inv.eval(id, iq, vd, vq, vc);
+            let p_inv = e.cond + e.sw;
+            let dvc = if vdc > self.v_min { [1.0, -1.0] } else { [0.0, 0.0] };
+            let mut dp = [0.0f64; 7];
+            for (c, d) in dp.iter_mut().enumerate() {
+                let part = |k: usize| e.d_cond[k] + e.d_sw[k];
+                *d = part(2) * dvd[c] + part(3) * dvq[c];
+                if c < 2 {
+                    *d += part(4) * dvc[c];
+                }
+            }
+            dp[4] += e.d_cond[0] + e.d_sw[0];
+            dp[5] += e.d_cond[1] + e.d_sw[1];
+            f[0] += p_inv / vc;
+            for c in 0..7 {
+                jac[0][c] += dp[c] / vc;
+            }
+            jac[0][0] -= p_inv / (vc * vc) * dvc[0];
+            jac[0][1] -= p_inv / (vc * vc) * dvc[1];
+            inv = Some((p_inv, dp));
+        }
         f[1] = -f[0];
         jac[1] = jac[0].map(|g| -g);
         // d axis: vd − Rs·id − dλd/dt + ωe·Lq·iq = 0.
@@ -391,11 +645,19 @@ impl Component for Pmsm {
         l.add_g(out[1], -1.0);
         l.add_g(out[2], 1.0);
         l.add_g(out[3], -1.0);
-        // Heat port: 1.5·Rs·(id² + iq²) + B·ω² flow out.
-        if let Some(heat) = &wr.heat {
-            let loss = 1.5 * self.rs * (id * id + iq * iq) + self.b * w0 * w0;
-            let grad = [3.0 * self.rs * id, 3.0 * self.rs * iq, 2.0 * self.b * w0];
-            heat.load(l, loss, grad, [id, iq, w0]);
+        // Heat port: 1.5·Rs·(id² + iq²) + B·ω² (+ p_inv) flow out.
+        let loss = 1.5 * self.rs * (id * id + iq * iq) + self.b * w0 * w0;
+        let grad = [3.0 * self.rs * id, 3.0 * self.rs * iq, 2.0 * self.b * w0];
+        match (&wr.heat, inv) {
+            (Some(Heat::Machine(heat)), _) => heat.load(l, loss, grad, [id, iq, w0]),
+            (Some(Heat::WithInverter(heat)), Some((p_inv, dp))) => {
+                let mut g7 = dp;
+                g7[4] += grad[0];
+                g7[5] += grad[1];
+                g7[6] += grad[2];
+                heat.load(l, loss + p_inv, g7, x0);
+            }
+            _ => {}
         }
         Ok(())
     }
@@ -409,9 +671,23 @@ impl Component for Pmsm {
             3 => self.torque(id, iq),
             4 => a.v[0],
             5 => a.v[1],
+            6 if self.inv.any() => {
+                let (c, s) = self.inverter_losses([vdc, cd, cq, id, iq, w]);
+                1.5 * (a.v[0] * id + a.v[1] * iq) + c + s
+            }
             6 => 1.5 * (a.v[0] * id + a.v[1] * iq),
             7 => (self.torque(id, iq) - self.b * w - v.qdot(wr.momentum, 0)) * w,
-            _ => 1.5 * self.rs * (id * id + iq * iq) + self.b * w * w,
+            8 if self.inv.any() => {
+                let (c, s) = self.inverter_losses([vdc, cd, cq, id, iq, w]);
+                1.5 * self.rs * (id * id + iq * iq) + self.b * w * w + c + s
+            }
+            8 => 1.5 * self.rs * (id * id + iq * iq) + self.b * w * w,
+            9 => self.inverter_losses([vdc, cd, cq, id, iq, w]).0,
+            10 => self.inverter_losses([vdc, cd, cq, id, iq, w]).1,
+            _ => {
+                let (c, s) = self.inverter_losses([vdc, cd, cq, id, iq, w]);
+                c + s
+            }
         }
     }
     fn stored_energy(&self, wr: &PmsmWiring, v: &View<'_>) -> f64 {
