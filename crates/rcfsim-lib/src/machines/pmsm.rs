@@ -115,11 +115,7 @@ const QUANTITIES: [QuantityDecl; 12] = [
         "d-axis voltage applied (the command within the inverter's limit)",
     ),
     QuantityDecl::new("vq", "V", "q-axis voltage applied"),
-    QuantityDecl::new(
-        "p_dc",
-        "W",
-        "power drawn from the DC bus = 1.5·(vd·id + vq·iq) + p_inv",
-    ),
+    QuantityDecl::new("p_dc", "W", "power drawn from the DC bus = 1.5·(vd·id + vq·iq) + p_inv"),
     QuantityDecl::new(
         "p_mech",
         "W",
@@ -401,7 +397,14 @@ impl Pmsm {
     /// The inverter's switching: frequency `fsw` (Hz), the IGBT's turn-on
     /// plus turn-off energy `e_sw` and the diode's reverse-recovery energy
     /// `e_rr` (J) at the test point (`v_ref` V, `i_ref` A).
-    pub fn with_switching(mut self, fsw: f64, e_sw: f64, e_rr: f64, v_ref: f64, i_ref: f64) -> Result<Self, BuildError> {
+    pub fn with_switching(
+        mut self,
+        fsw: f64,
+        e_sw: f64,
+        e_rr: f64,
+        v_ref: f64,
+        i_ref: f64,
+    ) -> Result<Self, BuildError> {
         let params = Self::DESCRIPTOR.params;
         self.inv.fsw = check_param(params, &self.name, "fsw", fsw)?;
         self.inv.e_sw = check_param(params, &self.name, "e_sw", e_sw)?;
