@@ -332,7 +332,7 @@ fn space_vector_modulation_deviates_little_from_the_sine_closed_form() {
 }
 
 /// **The DC power balance.** At a steady operating point (motoring and
-/// generating) the bus delivers `v_dc·i_dc = p_ac + p_inv` (1e-9 relative:
+/// generating, and with the voltage limit engaged) the bus delivers `v_dc·i_dc = p_ac + p_inv` (1e-9 relative:
 /// the same values, the DC current computed from them), and the heat port
 /// held at 300 K by a temperature source takes copper + friction + p_inv
 /// (1e-9 relative, the heat flow out of the port into the source).
@@ -340,7 +340,13 @@ fn space_vector_modulation_deviates_little_from_the_sine_closed_form() {
 fn bus_power_and_heat_port_carry_the_inverter_losses() {
     let (rs, ..) = M;
     let b = 0.02;
-    for (id, iq, w, vdc) in [(-20.0, 50.0, 100.0, 200.0), (-40.0, -80.0, 150.0, 300.0)] {
+    // The third point's command is beyond the inverter's limit v_dc/√3:
+    // the applied voltage (and the losses' partials through it) limited.
+    for (id, iq, w, vdc) in [
+        (-20.0, 50.0, 100.0, 200.0),
+        (-40.0, -80.0, 150.0, 300.0),
+        (-20.0, 50.0, 100.0, 40.0),
+    ] {
         let names = [
             "v(id)",
             "v(iq)",
@@ -362,7 +368,13 @@ fn bus_power_and_heat_port_carry_the_inverter_losses() {
             "bus {:.9} W = p_ac {p_ac:.9} + p_inv {p_inv:.9}; heat port {q_th:.9} W vs {heat:.9}",
             -i_bus * vdc
         );
-        assert!(p_inv > 100.0, "{p_inv}");
+        assert!(p_inv > 10.0, "{p_inv}");
+        if vdc < 100.0 {
+            assert!(
+                (vd.hypot(vq) - vdc / 3f64.sqrt()).abs() < 1e-9 * vdc,
+                "not limited: {vd} {vq}"
+            );
+        }
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
         // SPICE sign: the source current flows into its + terminal.
         assert!(rel(-i_bus * vdc, p_ac + p_inv) < 1e-9, "bus {}", -i_bus * vdc);

@@ -701,3 +701,58 @@ impl Component for Pmsm {
         self.quantity(wr, 8, v)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The inverter losses' analytic partials over (id, iq, vd, vq, vc)
+    /// against central differences (1e-6 relative to the largest partial:
+    /// the difference quotient's truncation at a 1e-4 relative step), at
+    /// currents well above and down to a few ε, motoring and generating.
+    #[test]
+    fn inverter_loss_partials_match_central_differences() {
+        let inv = InverterLosses {
+            vce0: 0.9,
+            rce: 2.5e-3,
+            vf0: 0.7,
+            rf: 1.2e-3,
+            fsw: 10e3,
+            e_sw: 20e-3,
+            e_rr: 6e-3,
+            v_sw_ref: 600.0,
+            i_sw_ref: 100.0,
+        };
+        for x in [
+            [-20.0, 50.0, -12.0, 60.0, 400.0],
+            [-40.0, -80.0, -30.0, -20.0, 300.0],
+            [0.3, -0.2, 5.0, 8.0, 250.0],
+        ] {
+            let e = inv.eval(x[0], x[1], x[2], x[3], x[4]);
+            for k in 0..5 {
+                let h = 1e-4 * x[k].abs().max(1.0);
+                let (mut a, mut b) = (x, x);
+                a[k] += h;
+                b[k] -= h;
+                let (ea, eb) = (
+                    inv.eval(a[0], a[1], a[2], a[3], a[4]),
+                    inv.eval(b[0], b[1], b[2], b[3], b[4]),
+                );
+                let fd_c = (ea.cond - eb.cond) / (2.0 * h);
+                let fd_s = (ea.sw - eb.sw) / (2.0 * h);
+                let sc = e.d_cond.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+                let ss = e.d_sw.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+                assert!(
+                    (e.d_cond[k] - fd_c).abs() < 1e-6 * sc,
+                    "{x:?} {k}: {} vs {fd_c}",
+                    e.d_cond[k]
+                );
+                assert!(
+                    (e.d_sw[k] - fd_s).abs() < 1e-6 * ss,
+                    "{x:?} {k}: {} vs {fd_s}",
+                    e.d_sw[k]
+                );
+            }
+        }
+    }
+}
