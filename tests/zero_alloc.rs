@@ -162,13 +162,18 @@ fn thousand_refactored_steps_after_warm_up_allocate_nothing() {
 /// battery's direction events, the chord iterations of its
 /// `jacobian=reuse`): 20 s of CBD14 after a 5 s warm-up allocate nothing;
 /// so do its ultracapacitor variant (the bank, the half bridge, the power
-/// split) and the FOC drive (`foc` on the PMSM), after their warm-ups.
+/// split), the FOC drive (`foc` on the PMSM) and the dynamic bus (adaptive
+/// steps), after their warm-ups.
 /// (Called from the test above, for the reason given there.)
 fn the_bus_drive_cycle_allocates_nothing_per_step() {
     deck_allocates_nothing("netlists/series_hybrid_bus.cir", Some(30.0), [501, 2501], 3001);
     deck_allocates_nothing("netlists/bus/series_hybrid_bus_ucap.cir", Some(30.0), [501, 2501], 3001);
     // 1.5 s at 0.2 ms: 0.1 s of warm-up, then 1.3 s counted.
     deck_allocates_nothing("netlists/machines/pmsm_foc_step.cir", None, [501, 7001], 7501);
+    // The dynamic bus (both machines under FOC with inverter losses, the
+    // converter's loops) on truncation-error control: 25 s of CBD14 counted,
+    // the first acceleration and braking among them.
+    deck_allocates_nothing("netlists/bus/series_hybrid_bus_dynamic.cir", Some(40.0), [501, 3001], 4001);
 }
 
 /// No allocation between output rows `at[0]` and `at[1]` of `deck` (run to
