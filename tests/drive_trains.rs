@@ -9,15 +9,22 @@
 use rcfsim::core::prelude::*;
 use rcfsim::lib::Registry;
 use rcfsim::run::{prepare, Overrides};
+use rcfsim_netlist::elaborate::ParamOverride;
 use std::collections::HashMap;
 use std::path::Path;
 
 /// The deck's measures and the ledger's closure error.
 fn run(deck: &str) -> (HashMap<String, f64>, f64) {
+    run_with(deck, &[])
+}
+
+/// [`run`] with `-p NAME=VALUE` overrides.
+fn run_with(deck: &str, params: &[&str]) -> (HashMap<String, f64>, f64) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(deck);
     let ov = Overrides {
         energy: true,
         quiet: true,
+        params: params.iter().map(|p| ParamOverride::parse(p).unwrap()).collect(),
         ..Overrides::default()
     };
     let mut p = prepare(&path, &ov, &Registry::builtin()).unwrap_or_else(|f| panic!("{}", f.message()));
@@ -77,4 +84,22 @@ fn electric_bus_energy_per_km_and_its_soc() {
         "{from_soc} against {}",
         m["e_bat"]
     );
+}
+
+/// The parallel hybrid's charge-sustaining setting
+/// (`docs/validation/drive-trains.md`): the motor's assist tapered from SOC
+/// 0.8 to none at the SOC guard's 0.59, the engine on above 5 kW, load
+/// levelling 5 MW per unit of SOC. On CBD14 its SOC ends within 0.005 of its
+/// 0.60 start (SAE J2711 treats a net battery energy within a few per cent
+/// of the fuel's as charge-sustaining; 0.005 of the 18 kWh pack is 0.32 MJ,
+/// 0.6 % of the run's fuel energy), where the deck's full assist ends at
+/// 0.546. The ledger closes as for every bus.
+#[test]
+fn parallel_hybrid_sustains_its_charge_with_the_assist_taper() {
+    let params = ["soc_assist=0.8", "soc_min=0.59", "p_on=5e3", "p_off=2e3", "k_soc=5e6"];
+    let (m, closure) = run_with("netlists/bus/parallel_hybrid_bus.cir", &params);
+    assert!(closure.abs() < 5e-3, "energy closure {closure}");
+    assert!((m["soc_end"] - 0.6).abs() < 0.005, "{m:?}");
+    let (full, _) = run("netlists/bus/parallel_hybrid_bus.cir");
+    assert!(full["soc_end"] < 0.56, "{full:?}");
 }

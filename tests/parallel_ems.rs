@@ -160,7 +160,7 @@ type Case<'a> = (&'a [(&'a str, f64)], [f64; 3], [f64; 3]);
 #[test]
 fn torque_split_in_each_mode_against_the_closed_form() {
     let k = 300e3; // k_soc, W per unit SOC
-    let cases: [Case; 9] = [
+    let cases: [Case; 12] = [
         // Engine, SOC 0.1 under target: t_lev = 300e3·0.1/150 = 200 N·m
         // of charging, t_eng = 600, the motor generates −200.
         (
@@ -210,6 +210,27 @@ fn torque_split_in_each_mode_against_the_closed_form() {
         (&[("p_mot_max", 100e3)], [-800.0, 200.0, 0.6], [2.0, 0.0, -500.0]),
         // Braking within the motor's torque: all regenerated.
         (&[], [-300.0, 200.0, 0.6], [2.0, 0.0, -300.0]),
+        // The assist's SOC taper (soc_assist = 0.6 to none at soc_min =
+        // 0.4), the engine at p_eng_max/w = 750 as above: at SOC 0.45 the
+        // assist is (0.45 − 0.4)/(0.6 − 0.4) = 0.25 of 1000 N·m, 250; the
+        // demand is unmet.
+        (
+            &[("p_eng_max", 150e3), ("soc_assist", 0.6)],
+            [1200.0, 200.0, 0.45],
+            [1.0, 750.0, 250.0],
+        ),
+        // Above soc_assist the full assist, 450 as without the taper.
+        (
+            &[("p_eng_max", 150e3), ("soc_assist", 0.6)],
+            [1200.0, 200.0, 0.7],
+            [1.0, 750.0, 450.0],
+        ),
+        // Below soc_min (the engine on by the SOC guard): no assist.
+        (
+            &[("p_eng_max", 150e3), ("soc_assist", 0.6)],
+            [1200.0, 200.0, 0.35],
+            [1.0, 750.0, 0.0],
+        ),
     ];
     for (extra, [td, w, soc], [m, te, tm]) in cases {
         let mut c = Circuit::new();

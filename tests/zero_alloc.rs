@@ -173,7 +173,12 @@ fn the_bus_drive_cycle_allocates_nothing_per_step() {
     // The dynamic bus (both machines under FOC with inverter losses, the
     // converter's loops) on truncation-error control: 25 s of CBD14 counted,
     // the first acceleration and braking among them.
-    deck_allocates_nothing("netlists/bus/series_hybrid_bus_dynamic.cir", Some(40.0), [501, 3001], 4001);
+    deck_allocates_nothing(
+        "netlists/bus/series_hybrid_bus_dynamic.cir",
+        Some(40.0),
+        [501, 3001],
+        4001,
+    );
 }
 
 /// No allocation between output rows `at[0]` and `at[1]` of `deck` (run to

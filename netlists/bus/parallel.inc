@@ -12,6 +12,7 @@
 * torque lag (s), the final drive's efficiency and ratio, the largest wheel torque the driver
 * asks for (N*m)
 .param p_on=15e3 p_off=5e3 k_soc=2e6 soc_min=0.55 soc0_par=0.6 eng_lag=0.3 fd_eta=0.95 fd=5.57 tw=30000
+.param soc_assist=0
 *
 * ---- drive cycle and automatic driver: the flagship's; traction is the shaft torque demand ----
 Avs body v velocity_sensor
@@ -27,7 +28,7 @@ Atdem trac regen tdem sum k1={1335.4/tw} k2={-0.9/(1.91*5.57)}
 Aws mshaft wsh speed_sensor
 Aems tdem wsh soc ecmd mcmd ccmd parallel_ems c_max=2000 w_launch=95 w_off=88 p_on={p_on} p_off={p_off}
 + soc_target={soc0_par} k_soc={k_soc} soc_min={soc_min} soc_max=0.8 t_eng_max=895.4 p_eng_max=150e3 t_mot_max=440
-+ p_mot_max=140e3 t_dwell=2
++ p_mot_max=140e3 t_dwell=2 soc_assist={soc_assist}
 * ---- engine (the flagship's), its inertia, the clutch to the motor's shaft ----
 Aeng eshaft ecmd engine fuel_map="../data/engine_map_FC_CI171.csv" wot="../data/engine_max_torque_FC_CI171.csv"
 + trq_scale=1.0875 p_max=150e3 w_max=261.8 w_idle=87.96 g_idle=20 t={eng_lag}

@@ -15,7 +15,8 @@
 //! electric (engine off):  t_mot = clamp(t_dem, ±L_m), t_eng = 0, clutch = 0
 //! engine:                 t_lev = clamp(k_soc·(soc_target − soc)/w, ±L_m)
 //!                         t_eng = clamp(t_dem + t_lev, 0, L_e)
-//!                         t_mot = clamp(t_dem − t_eng, ±L_m),     clutch = c_max
+//!                         t_mot = clamp(t_dem − t_eng, −L_m, L_a), clutch = c_max
+//! L_a = L_m·clamp((soc − soc_min)/(soc_assist − soc_min), 0, 1)   (L_m with soc_assist = 0)
 //! L_e = min(t_eng_max, p_eng_max/w),  L_m = min(t_mot_max, p_mot_max/|w|)
 //! engine on  ⇔ t_dem ≥ 0, w > w_launch and (t_dem·w > p_on  or soc < soc_min)
 //! engine off ⇔ t_dem < 0, w < w_off   or  (t_dem·w < p_off and soc ≥ soc_min)
@@ -44,7 +45,7 @@ const TERMS: [TerminalDecl; 6] = [
     TerminalDecl::new("clutch", Domain::Signal),
 ];
 
-static PARAMS: [ParamSpec; 15] = [
+static PARAMS: [ParamSpec; 16] = [
     ParamSpec::new(
         "c_max",
         "N*m",
@@ -145,6 +146,14 @@ static PARAMS: [ParamSpec; 15] = [
         "the levelling and power limits use max(w, w_min) (no division by zero)",
     )
     .constraint(Constraint::Positive),
+    ParamSpec::new(
+        "soc_assist",
+        "1",
+        ParamDefault::Value(0.0),
+        "engine mode: the motor's assist tapers linearly from this SOC to none at soc_min (charge sustaining; \
+         0: full assist at any SOC)",
+    )
+    .constraint(Constraint::Range(0.0, 1.0)),
 ];
 
 const Q: [QuantityDecl; 5] = [
@@ -239,6 +248,8 @@ pub struct ParallelEms {
     p_mot_max: f64,
     t_dwell: f64,
     w_min: f64,
+    /// The SOC from which the assist tapers to none at `soc_min` (0: no taper).
+    soc_assist: f64,
     mode: Mode,
     /// Time of the last engine start or stop.
     t_change: f64,
@@ -292,6 +303,14 @@ impl FromParams for ParallelEms {
         if soc_min >= soc_max {
             return Err(bad("soc_min", soc_min, format!("an SOC < soc_max = {soc_max}")));
         }
+        let soc_assist = p.get("soc_assist");
+        if soc_assist != 0.0 && soc_assist <= soc_min {
+            return Err(bad(
+                "soc_assist",
+                soc_assist,
+                format!("0 (no taper) or an SOC above soc_min = {soc_min}"),
+            ));
+        }
         if !(soc_min..=soc_max).contains(&soc_target) {
             return Err(bad(
                 "soc_target",
@@ -315,6 +334,7 @@ impl FromParams for ParallelEms {
             p_mot_max: p.get("p_mot_max"),
             t_dwell: p.get("t_dwell"),
             w_min: p.get("w_min"),
+            soc_assist,
             mode: Mode::Electric,
             t_change: f64::NEG_INFINITY,
             unmet: Unmet::default(),
@@ -367,9 +387,18 @@ impl ParallelEms {
                 );
                 let lev = lev.clamp(lm.scale(-1.0), lm);
                 let t_eng = td.add(lev).clamp(zero, lim(self.t_eng_max, self.p_eng_max));
+                // The assist's limit: L_m, tapered from soc_assist to none
+                // at soc_min, f = clamp((soc − soc_min)/(soc_assist − soc_min), 0, 1).
+                let la = if self.soc_assist > 0.0 {
+                    let span = self.soc_assist - self.soc_min;
+                    let f = D((x[2] - self.soc_min) / span, [0.0, 0.0, 1.0 / span]).clamp(zero, D::c(1.0));
+                    D(lm.0 * f.0, std::array::from_fn(|k| lm.1[k] * f.0 + lm.0 * f.1[k]))
+                } else {
+                    lm
+                };
                 Split {
                     t_eng,
-                    t_mot: td.sub(t_eng).clamp(lm.scale(-1.0), lm),
+                    t_mot: td.sub(t_eng).clamp(lm.scale(-1.0), la),
                 }
             }
         }
