@@ -284,6 +284,8 @@ pub(crate) struct Solution {
     pub(crate) n: usize,
     pub(crate) x: Vec<f64>,
     pub(crate) x_prev: Vec<f64>,
+    /// The accepted solution before `x_prev` (the chord's predictor).
+    pub(crate) x_old: Vec<f64>,
     pub(crate) store: StateStore,
 }
 
@@ -293,6 +295,7 @@ impl Solution {
             n,
             x: vec![0.0; n + 1],
             x_prev: vec![0.0; n + 1],
+            x_old: vec![0.0; n + 1],
             store,
         }
     }
@@ -315,6 +318,17 @@ impl Solution {
     #[inline]
     pub(crate) fn restore_prev(&mut self) {
         self.x.copy_from_slice(&self.x_prev);
+    }
+
+    /// The first iterate of a step of `h` after one of `h_last`: the
+    /// straight line through the last two accepted solutions,
+    /// `x = x_prev + (h/h_last)·(x_prev − x_old)` (DASSL's and IDA's
+    /// predictor, first order).
+    pub(crate) fn predict(&mut self, h: f64, h_last: f64) {
+        let r = h / h_last;
+        for ((x, &p), &o) in self.x.iter_mut().zip(&self.x_prev).zip(&self.x_old) {
+            *x = p + r * (p - o);
+        }
     }
 }
 

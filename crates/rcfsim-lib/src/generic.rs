@@ -731,3 +731,15 @@ impl<const N: usize> HeatPort<N> {
         linearized_row(l, self.node, -loss, &terms);
     }
 }
+
+/// `(sin α, cos α)`, exactly `(0, 1)` without the library call on the
+/// level road most decks drive (a grade of 0 is the common case, and the
+/// call was 6 % of the flagship's run).
+#[inline]
+pub fn sin_cos(alpha: f64) -> (f64, f64) {
+    if alpha == 0.0 {
+        (alpha, 1.0)
+    } else {
+        alpha.sin_cos()
+    }
+}

@@ -196,6 +196,9 @@ pub(crate) struct Newton {
     pub(crate) node_ic: Vec<(Unknown, f64)>,
     /// The chord step's residual `b − G·x`, then its correction.
     work: Vec<f64>,
+    /// The contraction rate the chord last measured with the present
+    /// factors (None after a factorisation, until measured again).
+    chord_rate: Option<f64>,
 }
 
 /// A chord iteration continues while its corrections shrink at least this
@@ -231,6 +234,7 @@ impl Newton {
             generation: 0,
             node_ic: Vec::new(),
             work: vec![0.0; n],
+            chord_rate: None,
         }
     }
 
@@ -242,12 +246,14 @@ impl Newton {
     /// Forget the factorisation (options or the starting state changed).
     pub(crate) fn forget_factorisation(&mut self) {
         self.factor_key = None;
+        self.chord_rate = None;
     }
 
     /// A discrete state changed (switch, region): `G` of a linear circuit
     /// is no longer the one factored.
     pub(crate) fn discrete_state_changed(&mut self) {
         self.generation += 1;
+        self.chord_rate = None;
     }
 
     /// Load `G` (when `want_matrix`) and `b` at the present iterate, from
@@ -331,7 +337,11 @@ impl Newton {
     /// per-unknown test as a Newton update when the error it leaves,
     /// `rate/(1 − rate)·|δ|`, is below [`CHORD_ERROR`] of the tolerance;
     /// otherwise the matrix loaded at the present iterate is factored and
-    /// Newton goes on from there.
+    /// Newton goes on from there. The first correction of a step (from the
+    /// step driver's predicted iterate) takes the rate these factors last
+    /// showed, so a step can end after one correction, as DASSL's and IDA's
+    /// do; after a factorisation or a discrete change there is no rate until
+    /// one is measured.
     pub(crate) fn solve(
         &mut self,
         comps: &mut Components,
@@ -373,9 +383,17 @@ impl Newton {
                     std::mem::swap(&mut sol.x, &mut self.rhs);
                     // The error left after this correction, rate/(1 − rate)·|δ|,
                     // within a small part of the tolerance (Newton's, quadratic,
-                    // is far inside it).
-                    let small = norm * rate <= CHORD_ERROR * (1.0 - rate);
-                    if conv && small && !noncon && iter > 0 && self.accept(comps, sol, p, iter, worst)? {
+                    // is far inside it). The first correction has no rate of its
+                    // own: it takes the one these factors last showed (DASSL's
+                    // and IDA's test after their first corrector iteration).
+                    let rate = if iter == 0 {
+                        self.chord_rate.unwrap_or(f64::INFINITY)
+                    } else {
+                        self.chord_rate = Some(rate);
+                        rate
+                    };
+                    let small = rate < CHORD_RATE && norm * rate <= CHORD_ERROR * (1.0 - rate);
+                    if conv && small && !noncon && self.accept(comps, sol, p, iter, worst)? {
                         return Ok(iter + 1);
                     }
                     continue;
@@ -386,6 +404,7 @@ impl Newton {
             }
             if want {
                 self.factor_key = None;
+                self.chord_rate = None;
                 stats.factorizations += 1;
                 match self.solver.factor(&self.pattern, &self.values) {
                     Ok(()) => self.factor_key = Some(key),
@@ -516,7 +535,8 @@ mod tests {
     /// `reltol·|v| + vntol` everywhere (what either claims of its error),
     /// for every method; the chord factors at a small fraction of the
     /// steps (the source's step and the first steps), fresh Newton at
-    /// every iteration.
+    /// every iteration; the chord accepts its first correction of the
+    /// predicted iterate in most steps (under 1.2 iterations a step).
     #[test]
     fn reused_factors_solve_to_newtons_tolerance() {
         for method in [Method::BackwardEuler, Method::Trapezoidal, Method::Gear2] {
@@ -535,6 +555,14 @@ mod tests {
                 cs.factorizations * 10 < cs.accepted,
                 "{method:?}: {} factorisations in {} steps",
                 cs.factorizations,
+                cs.accepted
+            );
+            // From the predicted iterate one correction is accepted in most
+            // steps (1.03 a step when this was written), fresh Newton's two.
+            assert!(
+                cs.newton_iterations * 10 < cs.accepted * 12,
+                "{method:?}: {} chord iterations in {} steps",
+                cs.newton_iterations,
                 cs.accepted
             );
         }

@@ -249,6 +249,12 @@ impl Simulator {
             let order = self.order_for_step(cda);
             let coeffs = Coeffs::new(method, order, h, self.h_last.max(f64::MIN_POSITIVE));
             self.time = *target;
+            // The chord's first iterate from the last two solutions, when
+            // both lie on the present smooth stretch (`jacobian=reuse` only:
+            // fresh Newton starts from the last solution, as it always has).
+            if self.opts.jacobian_reuse && self.depth >= 2 {
+                self.sol.predict(h, self.h_last);
+            }
             match self.solve(&Point::step(coeffs, *target, t, self.opts.itl_tran)) {
                 Ok(_) => {}
                 Err(f @ Fail::NoConv { .. }) => {
@@ -527,6 +533,7 @@ impl Simulator {
             }
         }
         self.sol.store.rotate();
+        std::mem::swap(&mut self.sol.x_old, &mut self.sol.x_prev);
         self.sol.x_prev.copy_from_slice(&self.sol.x);
         self.times = [self.time, self.times[0], self.times[1], self.times[2]];
         self.depth += 1;

@@ -328,13 +328,14 @@ impl Driver {
                 0.0
             };
             let roll = self.r * self.m * self.g * self.cr;
-            ff += roll * grade.cos() * fade;
-            d[0] += roll * grade.cos() * dfade;
-            d[2] -= roll * grade.sin() * fade;
+            let (sg, cg) = crate::generic::sin_cos(grade);
+            ff += roll * cg * fade;
+            d[0] += roll * cg * dfade;
+            d[2] -= roll * sg * fade;
             // grade
             let climb = self.r * self.m * self.g;
-            ff += climb * grade.sin();
-            d[2] += climb * grade.cos();
+            ff += climb * sg;
+            d[2] += climb * cg;
         }
         let t = ff + self.kp * (vref - v) + x;
         d[0] += self.kp;

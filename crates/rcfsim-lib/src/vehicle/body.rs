@@ -191,7 +191,7 @@ impl BodyParams {
         let u = v + wind;
         let aero = self.ka * u * u.abs();
         let daero = 2.0 * self.ka * u.abs();
-        let (sa, ca) = alpha.sin_cos();
+        let (sa, ca) = crate::generic::sin_cos(alpha);
         let n = self.m * self.g;
         let crv = self.cr + self.cr_v * v.abs();
         let th = (v / self.v_reg).tanh();
