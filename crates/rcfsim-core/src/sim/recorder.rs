@@ -100,11 +100,16 @@ impl Recorder {
         self.t_k.min(self.stop)
     }
 
+    /// Whether a step ending at `t` lands on the next output time.
+    pub fn lands(&self, t: f64) -> bool {
+        (t - self.next_output()).abs() <= Grid::tol(self.snap, t)
+    }
+
     /// After a step that ended at `t`: if it landed on the next output
     /// time, write the present row there (unless before `start`).
     pub fn write_landed(&mut self, t: f64, sink: &mut dyn Sink) -> Result<(), SimError> {
         let t_out = self.next_output();
-        if (t - t_out).abs() <= Grid::tol(self.snap, t) {
+        if self.lands(t) {
             if t_out >= self.start - self.snap {
                 sink.row(t_out, &self.row)?;
             }

@@ -314,9 +314,14 @@ impl Simulator {
                     continue;
                 }
             };
-            let v = self.sol.view(self.time, self.times[0], Mode::Tran);
-            if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
-                return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
+            // The columns at the accepted point: every step when rows are
+            // interpolated (adaptive), else only where a row is written
+            // (fixed steps land on the output times; a stop writes its row).
+            if rules.nominal.is_none() || stop.is_some() || self.rec.lands(self.time) {
+                let v = self.sol.view(self.time, self.times[0], Mode::Tran);
+                if let Err(k) = self.rec.eval(cols, &v, &self.comps) {
+                    return Err(non_finite_output(self.time, &cols[k], &self.unknowns, &self.comps));
+                }
             }
             let disc = self.accept(h, coeffs.order);
             if let Some(c) = disc {
