@@ -9,7 +9,8 @@
 //!
 //! `bus/1ms`: the flagship deck (`netlists/series_hybrid_bus.cir`, 570 s
 //! of CBD14) at a 1 ms step, the whole transient without output (results
-//! to a `NullSink`), each run on a freshly prepared simulator.
+//! to a `NullSink`), each run on a freshly prepared simulator;
+//! `bus/1ms_rows_10ms` the same steps with the deck's 10 ms rows.
 //!
 //! Run: `cargo bench --bench step` (figures in docs/performance.md).
 
@@ -164,25 +165,41 @@ fn bench_dense_vs_sparse(c: &mut Criterion) {
 fn bench_bus(c: &mut Criterion) {
     let deck = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("netlists/series_hybrid_bus.cir");
     let registry = Registry::builtin();
-    let ov = Overrides {
-        step: Some(1e-3),
-        quiet: true,
-        ..Overrides::default()
-    };
     let mut g = c.benchmark_group("bus");
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(40));
     g.warm_up_time(Duration::from_millis(100));
-    g.bench_function("1ms", |b| {
-        b.iter_batched(
-            || prepare(&deck, &ov, &registry).unwrap_or_else(|f| panic!("{}", f.message())),
-            |mut p| {
-                let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
-                p.sim.tran(&spec, &p.columns, &mut NullSink).unwrap()
+    // 1 ms steps with rows every 1 ms (`--step 1m`), and with the deck's
+    // rows every 10 ms (`--tmax 1m`).
+    for (name, ov) in [
+        (
+            "1ms",
+            Overrides {
+                step: Some(1e-3),
+                quiet: true,
+                ..Overrides::default()
             },
-            BatchSize::PerIteration,
-        )
-    });
+        ),
+        (
+            "1ms_rows_10ms",
+            Overrides {
+                tmax: Some(1e-3),
+                quiet: true,
+                ..Overrides::default()
+            },
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter_batched(
+                || prepare(&deck, &ov, &registry).unwrap_or_else(|f| panic!("{}", f.message())),
+                |mut p| {
+                    let (spec, _) = p.deck.analyses.tran.clone().expect("a .tran");
+                    p.sim.tran(&spec, &p.columns, &mut NullSink).unwrap()
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
     g.finish();
 }
 
