@@ -84,10 +84,14 @@ def test_runs_release_the_interpreter(root):
     """Two threads run two bus cases in less than twice one case's wall
     time: the interpreter is released while Rust computes. On two cores the
     ideal ratio is 2; asserted loosely (1.3) for a shared machine, the best
-    of three tries."""
+    of three tries. The case runs 1 ms steps with the deck's 10 ms rows, so
+    that the computation, not the rows' conversion into Python objects
+    (which holds the interpreter), takes most of its time: at the deck's
+    own 10 ms steps the flagship became fast enough (stop 20) for the
+    conversion to bring the ratio down to 1.29."""
 
     def case():
-        rcfsim.run(root / BUS, stop=300)
+        rcfsim.run(root / BUS, stop=300, tmax=1e-3)
 
     best = 0.0
     for _ in range(3):
