@@ -45,13 +45,14 @@ fn run_with(deck: &str, params: &[&str]) -> (HashMap<String, f64>, f64) {
 /// trapezoidal power sums straddle each discrete change, ½·h·Δp an event);
 /// the distance driven against the cycle's, from the driver's trace watch
 /// (`shortfall` = cycle − driven): within 1 % for the conventional and the
-/// battery-electric bus (the FASTSim cross-check's condition), 2.5 % for the
-/// parallel hybrid, whose electric launch lags (its EMS warns).
+/// battery-electric bus (the FASTSim cross-check's condition), 8 % for the
+/// parallel hybrid, whose electric launch lags and whose assist tapers to
+/// hold its charge (its EMS warns; 7.2 % short when this was written).
 #[test]
 fn every_bus_closes_its_ledger_and_drives_the_cycle() {
     for (deck, short) in [
         ("netlists/bus/conventional_bus.cir", 0.01),
-        ("netlists/bus/parallel_hybrid_bus.cir", 0.025),
+        ("netlists/bus/parallel_hybrid_bus.cir", 0.08),
         ("netlists/bus/electric_bus.cir", 0.01),
     ] {
         let (m, closure) = run(deck);
@@ -86,20 +87,27 @@ fn electric_bus_energy_per_km_and_its_soc() {
     );
 }
 
-/// The parallel hybrid's charge-sustaining setting
-/// (`docs/validation/drive-trains.md`): the motor's assist tapered from SOC
-/// 0.8 to none at the SOC guard's 0.59, the engine on above 5 kW, load
-/// levelling 5 MW per unit of SOC. On CBD14 its SOC ends within 0.005 of its
-/// 0.60 start (SAE J2711 treats a net battery energy within a few per cent
-/// of the fuel's as charge-sustaining; 0.005 of the 18 kWh pack is 0.32 MJ,
-/// 0.6 % of the run's fuel energy), where the deck's full assist ends at
-/// 0.546. The ledger closes as for every bus.
+/// The parallel hybrid holds its charge (`docs/validation/drive-trains.md`):
+/// the deck's EMS tapers the motor's assist from SOC 0.8 to none at the SOC
+/// guard's 0.59, starts the engine above 5 kW and levels the load at 5 MW
+/// per unit of SOC. On CBD14 its SOC ends within 0.005 of its 0.60 start
+/// (0.005 of the 18 kWh pack is 0.32 MJ, 0.6 % of the run's fuel energy, as
+/// SAE J2711 counts a charge-sustaining test), where ADVISOR's full assist
+/// (`soc_assist=0`) with stop 19's thresholds ends at 0.546. The ledger
+/// closes in both.
 #[test]
 fn parallel_hybrid_sustains_its_charge_with_the_assist_taper() {
-    let params = ["soc_assist=0.8", "soc_min=0.59", "p_on=5e3", "p_off=2e3", "k_soc=5e6"];
-    let (m, closure) = run_with("netlists/bus/parallel_hybrid_bus.cir", &params);
+    let (m, closure) = run("netlists/bus/parallel_hybrid_bus.cir");
     assert!(closure.abs() < 5e-3, "energy closure {closure}");
     assert!((m["soc_end"] - 0.6).abs() < 0.005, "{m:?}");
-    let (full, _) = run("netlists/bus/parallel_hybrid_bus.cir");
-    assert!(full["soc_end"] < 0.56, "{full:?}");
+    let full = [
+        "soc_assist=0",
+        "soc_min=0.55",
+        "p_on=15e3",
+        "p_off=5e3",
+        "k_soc=2e6",
+    ];
+    let (m, closure) = run_with("netlists/bus/parallel_hybrid_bus.cir", &full);
+    assert!(closure.abs() < 5e-3, "energy closure {closure}");
+    assert!(m["soc_end"] < 0.56, "{m:?}");
 }

@@ -10,9 +10,11 @@
 * the EMS's engine-on and -off shaft powers (W), its SOC gain (W per unit SOC) and the SOC below
 * which the engine runs whenever it can, the start SOC (the EMS's target too), the engine's
 * torque lag (s), the final drive's efficiency and ratio, the largest wheel torque the driver
-* asks for (N*m)
-.param p_on=15e3 p_off=5e3 k_soc=2e6 soc_min=0.55 soc0_par=0.6 eng_lag=0.3 fd_eta=0.95 fd=5.57 tw=30000
-.param soc_assist=0
+* asks for (N*m), the SOC from which the motor's assist tapers to none at soc_min (0: ADVISOR's
+* full assist at any SOC). The values are a charge-sustaining setting (stop 20); stop 19's
+* charge-depleting one was p_on=15e3 p_off=5e3 k_soc=2e6 soc_min=0.55 soc_assist=0.
+.param p_on=5e3 p_off=2e3 k_soc=5e6 soc_min=0.59 soc0_par=0.6 eng_lag=0.3 fd_eta=0.95 fd=5.57 tw=30000
+.param soc_assist=0.8
 *
 * ---- drive cycle and automatic driver: the flagship's; traction is the shaft torque demand ----
 Avs body v velocity_sensor
