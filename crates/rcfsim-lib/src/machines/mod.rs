@@ -5,7 +5,8 @@
 //! - [`MapMachine`] (`map`): a torque source within its torque and power
 //!   limits, its bus power from an efficiency map or a constant.
 //! - [`Pmsm`] (`pmsm`): the PMSM dq model behind an averaged inverter; a
-//!   conditional heat port.
+//!   conditional heat port. The inverter's conduction and switching
+//!   losses are `inverter`'s.
 //! - [`Foc`] (`foc`): field-oriented control of the PMSM (MTPA, dq current
 //!   PIs by bandwidth, decoupling, voltage limit), a signal block.
 //!
@@ -20,6 +21,7 @@
 
 mod dc;
 mod foc;
+mod inverter;
 mod map;
 mod pmsm;
 mod undervoltage;
