@@ -100,13 +100,7 @@ fn parallel_hybrid_sustains_its_charge_with_the_assist_taper() {
     let (m, closure) = run("netlists/bus/parallel_hybrid_bus.cir");
     assert!(closure.abs() < 5e-3, "energy closure {closure}");
     assert!((m["soc_end"] - 0.6).abs() < 0.005, "{m:?}");
-    let full = [
-        "soc_assist=0",
-        "soc_min=0.55",
-        "p_on=15e3",
-        "p_off=5e3",
-        "k_soc=2e6",
-    ];
+    let full = ["soc_assist=0", "soc_min=0.55", "p_on=15e3", "p_off=5e3", "k_soc=2e6"];
     let (m, closure) = run_with("netlists/bus/parallel_hybrid_bus.cir", &full);
     assert!(closure.abs() < 5e-3, "energy closure {closure}");
     assert!(m["soc_end"] < 0.56, "{m:?}");
