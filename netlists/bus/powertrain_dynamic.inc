@@ -65,8 +65,8 @@ Amfoc mcmd idm iqm wm vdc vdm vqm foc rs=25m ld=0.3m lq=0.45m psi=0.238 pp=4 wc=
 Aeng eshaft ecmd engine fuel_map="../data/engine_map_FC_CI171.csv" wot="../data/engine_max_torque_FC_CI171.csv"
 + trq_scale=1.0875 p_max=150e3 w_max=261.8 w_idle=87.96 g_idle=20 t={eng_lag}
 * the flagship's 2.5 kg*m^2 of engine and generator: 2.0 here, the generator's rotor 0.5
-Aje eshaft inertia j=2.0 ic=87.96
-Agen dcl 0 eshaft vdg vqg idg iqg pmsm rs=8m ld=0.3m lq=0.3m psi=0.29 pp=4 j=0.5 b=0.02 wic=87.96
+Aje eshaft inertia j=2.0
+Agen dcl 0 eshaft vdg vqg idg iqg pmsm rs=8m ld=0.3m lq=0.3m psi=0.29 pp=4 j=0.5 b=0.02
 + vce0={vce0} rce={rce} vf0={vf0} rf={rf} fsw={fsw} e_sw={e_sw} e_rr={e_rr}
 Aws eshaft weng speed_sensor
 Awramp wems wref rate_limiter rising={w_ramp} falling={-w_ramp}

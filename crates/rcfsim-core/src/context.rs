@@ -176,6 +176,7 @@ pub struct Load<'a> {
     pub(crate) time_prev: f64,
     pub(crate) mode: Mode,
     pub(crate) source_factor: f64,
+    pub(crate) relax_limits: bool,
     pub(crate) iteration: usize,
     pub(crate) want_matrix: bool,
     pub(crate) noncon: bool,
@@ -248,6 +249,14 @@ impl<'a> Load<'a> {
     #[inline]
     pub fn source_factor(&self) -> f64 {
         self.source_factor
+    }
+    /// The operating point's last homotopy: a component's output limits
+    /// (an inverter's voltage limit, say) are lifted, so that Newton finds
+    /// the solution without the limits' flat Jacobians; the operating point
+    /// is then solved again with them, from there. False everywhere else.
+    #[inline]
+    pub fn limits_relaxed(&self) -> bool {
+        self.relax_limits
     }
     /// Newton iteration number within this solve (0 = first).
     #[inline]

@@ -37,7 +37,9 @@ def test_dynamic_bus_closes_its_ledger_and_holds_its_dc_link(runs):
     """The energy ledger closes to the issue's 5e-3 (fuel in; every loss, the battery, the DC
     link's capacitor and the rotors' stored energy); the converter's voltage loop (200 rad/s with
     the load current's feed-forward) holds the DC link within 1 % of its 750 V; the machines'
-    design keeps both controllers off their voltage and current limits (no warning)."""
+    design keeps both controllers off their voltage and current limits (no warning). The run
+    starts from the operating point, which Newton reaches only through the limit relaxation
+    (docs/formulation.md): without it the run would not start."""
     cols, meta, err = runs["dynamic"]
     closure = meta["energy"]["closure_error"]
     assert abs(closure) < 5e-3, closure

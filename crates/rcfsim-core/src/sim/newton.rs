@@ -34,6 +34,8 @@ pub(crate) struct Point {
     pub source_factor: f64,
     /// Conductance from every physical across unknown to the reference.
     pub gmin: f64,
+    /// Components lift their output limits ([`Load::limits_relaxed`]).
+    pub relax_limits: bool,
     /// Iteration limit.
     pub max_iter: usize,
 }
@@ -48,6 +50,7 @@ impl Point {
             time_prev: 0.0,
             source_factor,
             gmin,
+            relax_limits: false,
             max_iter,
         }
     }
@@ -60,6 +63,7 @@ impl Point {
             time_prev,
             source_factor: 1.0,
             gmin: 0.0,
+            relax_limits: false,
             max_iter,
         }
     }
@@ -285,6 +289,7 @@ impl Newton {
             time_prev: p.time_prev,
             mode: p.mode,
             source_factor: p.source_factor,
+            relax_limits: p.relax_limits,
             iteration,
             want_matrix,
             noncon: false,

@@ -124,9 +124,20 @@ impl Simulator {
         if sf >= 1.0 {
             return Ok(());
         }
+        // Limit relaxation: the components' output limits lifted (their
+        // flat Jacobians can trap Newton in a cycle), then the operating
+        // point again with them, from that solution.
+        self.initial_guess();
+        let relaxed = Point {
+            relax_limits: true,
+            ..Point::dc(1.0, gmin, itl)
+        };
+        if self.solve(&relaxed).is_ok() && self.solve(&Point::dc(1.0, gmin, itl)).is_ok() {
+            return Ok(());
+        }
         Err(SimError::OperatingPoint {
             reason: format!(
-                "{first_msg}; gmin stepping and source stepping failed too{}",
+                "{first_msg}; gmin stepping, source stepping and limit relaxation failed too{}",
                 last_err.map(|e| format!(" (last: {e})")).unwrap_or_default()
             ),
         })
@@ -198,6 +209,9 @@ mod tests {
         let mut sim = c.build(Options::default()).unwrap();
         let e = sim.op().unwrap_err().to_string();
         assert!(e.contains("Newton"), "{e}");
-        assert!(e.contains("gmin stepping and source stepping failed too"), "{e}");
+        assert!(
+            e.contains("gmin stepping, source stepping and limit relaxation failed too"),
+            "{e}"
+        );
     }
 }

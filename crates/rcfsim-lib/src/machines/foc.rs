@@ -290,6 +290,12 @@ impl Foc {
 
     /// Values and partials at `x` = (tref, id, iq, w, vdc, xd, xq, ·, ·).
     fn eval(&self, x: &[f64; 9]) -> Eval {
+        self.eval_limited(x, true)
+    }
+
+    /// [`Foc::eval`], with the voltage limit lifted when `limit` is false
+    /// (the operating point's limit relaxation).
+    fn eval_limited(&self, x: &[f64; 9], limit: bool) -> Eval {
         let [t, id, iq, w, vdc, xd, xq, _, _] = *x;
         let refs = self.mtpa(t);
         let (kd, kq) = (self.wc * self.ld, self.wc * self.lq);
@@ -312,7 +318,7 @@ impl Foc {
         // Voltage limit: v = u·vmax/|u| beyond vmax = v_dc/√3.
         let vmax = vdc.max(0.0) / 3f64.sqrt();
         let m = u[0].hypot(u[1]);
-        if m <= vmax {
+        if m <= vmax || !limit {
             return Eval {
                 refs,
                 u,
@@ -416,7 +422,7 @@ impl Component for Foc {
     }
     fn load(&mut self, w: &FocWiring, l: &mut Load<'_>) -> Result<(), ComponentError> {
         let x0 = w.cols.map(|c| l.x(c));
-        let e = self.eval(&x0);
+        let e = self.eval_limited(&x0, !l.limits_relaxed());
         let tran = l.mode() == Mode::Tran;
         let (dxd, a0) = l.integrate(w.qd, x0[5]);
         let (dxq, _) = l.integrate(w.qq, x0[6]);

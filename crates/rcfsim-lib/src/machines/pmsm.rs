@@ -488,7 +488,8 @@ impl Component for Pmsm {
         let (dfd, a0) = l.integrate(wr.flux_d, self.ld * id);
         let (dfq, _) = l.integrate(wr.flux_q, self.lq * iq);
         let (dmom, _) = l.integrate(wr.momentum, self.j * w);
-        let a = self.applied(cd, cq, vdc);
+        // The operating point's limit relaxation lifts the inverter's limit.
+        let a = self.applied(cd, cq, if l.limits_relaxed() { f64::INFINITY } else { vdc });
         let [vd, vq] = a.v;
         let we = self.pp * w0;
         // Columns: p, n, vd*, vq*, id, iq, ω. F and ∂F/∂x per row.
