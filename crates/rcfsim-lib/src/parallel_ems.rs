@@ -205,6 +205,9 @@ impl D {
     fn scale(self, a: f64) -> D {
         D(a * self.0, self.1.map(|d| a * d))
     }
+    fn mul(self, o: D) -> D {
+        D(self.0 * o.0, std::array::from_fn(|k| self.1[k] * o.0 + self.0 * o.1[k]))
+    }
     fn min(self, o: D) -> D {
         if o.0 < self.0 {
             o
@@ -392,7 +395,7 @@ impl ParallelEms {
                 let la = if self.soc_assist > 0.0 {
                     let span = self.soc_assist - self.soc_min;
                     let f = D((x[2] - self.soc_min) / span, [0.0, 0.0, 1.0 / span]).clamp(zero, D::c(1.0));
-                    D(lm.0 * f.0, std::array::from_fn(|k| lm.1[k] * f.0 + lm.0 * f.1[k]))
+                    lm.mul(f)
                 } else {
                     lm
                 };

@@ -583,7 +583,10 @@ impl Component for Pmsm {
                 g7[6] += grad[2];
                 heat.load(l, loss + p_inv, g7, x0);
             }
-            _ => {}
+            (Some(Heat::WithInverter(_)), None) => {
+                unreachable!("the inverter's heat port is set up only when the inverter has losses")
+            }
+            (None, _) => {}
         }
         Ok(())
     }
